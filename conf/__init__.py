@@ -1,0 +1,1 @@
+"""Hydra config groups of momallm-pipeline, installed as ``momallm_pipeline_conf``."""

@@ -1,0 +1,1 @@
+"""Built-in momallm-pipeline stages (installed as ``momallm_pipeline_plugins``)."""
