@@ -133,7 +133,8 @@ class PluginHost:
     def check(self) -> None:
         """Refuse hookimpls without a spec, then index every stage implementation."""
         for hook_name, impls in self._unknown_hooks():
-            known = [n for n in dir(self.pm.hook) if n.startswith("momallm_")]
+            known = [n for n in dir(self.pm.hook)
+                     if n.startswith("momallm_") and getattr(self.pm.hook, n).spec is not None]
             close = difflib.get_close_matches(hook_name, known, n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             for plugin_name in impls:

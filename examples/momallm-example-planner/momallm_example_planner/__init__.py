@@ -1,0 +1,1 @@
+"""An example third-party stage package for momallm-pipeline."""

@@ -1,0 +1,1 @@
+"""Config groups contributed by momallm-example-planner."""

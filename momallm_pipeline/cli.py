@@ -1,0 +1,98 @@
+"""Command-line entry points: ``momallm`` (the Hydra app) and ``momallm-plugins``."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+from .errors import UserError
+from .plugins import PluginError, get_host
+
+CONFIG_MODULE = "momallm_pipeline_conf"
+log = logging.getLogger("momallm_pipeline")
+
+
+def _fail(message: str) -> "SystemExit":
+    print(f"momallm: error: {message}", file=sys.stderr)
+    return SystemExit(2)
+
+
+def _load_host():
+    from .config import store_schemas
+
+    host = get_host()
+    store_schemas(host)
+    return host
+
+
+def main() -> None:
+    """``momallm [overrides...]``: compose the config and run the episodes."""
+    import hydra
+    from hydra.core.hydra_config import HydraConfig
+
+    try:
+        host = _load_host()
+    except PluginError as exc:
+        raise _fail(str(exc)) from None
+
+    @hydra.main(version_base="1.3", config_path=f"pkg://{CONFIG_MODULE}", config_name="config")
+    def _run(cfg) -> float:
+        from .runner import run
+
+        run_dir = Path(HydraConfig.get().runtime.output_dir)
+        try:
+            summary = run(cfg, run_dir, host)
+        except (PluginError, UserError) as exc:
+            raise _fail(str(exc)) from None
+        except KeyboardInterrupt:
+            raise SystemExit(130) from None
+        log.info("results in %s: success_rate %.1f, spl %.1f, auc_e %.1f over %d episodes",
+                 run_dir, summary["success_rate"], summary["spl"], summary["auc_e"], summary["episodes"])
+        return float(summary["success_rate"])
+
+    _run()
+
+
+def _group_options() -> dict[str, list[str]]:
+    """Every option of every config group, as Hydra's search path (plugins included) sees it."""
+    from hydra import initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    with initialize_config_module(config_module=CONFIG_MODULE, version_base="1.3"):
+        loader = GlobalHydra.instance().config_loader()
+        return {g: [o for o in loader.get_group_options(g) if not o.endswith("_schema")]
+                for g in sorted(loader.list_groups("")) if g != "hydra"}
+
+
+def plugins_main(argv: list[str] | None = None) -> None:
+    """``momallm-plugins``: list stage implementations and config group options."""
+    parser = argparse.ArgumentParser(prog="momallm-plugins", description=plugins_main.__doc__)
+    parser.parse_args(argv)
+    try:
+        host = _load_host()
+    except PluginError as exc:
+        raise _fail(str(exc)) from None
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    table = Table(title="Stage implementations")
+    for column in ("stage", "name", "plugin", "distribution", "version", "description"):
+        table.add_column(column)
+    for group, impls in host.implementations.items():
+        for name in sorted(impls):
+            r = impls[name]
+            table.add_row(group, name, r.plugin.name, r.plugin.distribution, r.plugin.version,
+                          r.entry.description + (" [oracle]" if r.entry.oracle else ""))
+    console.print(table)
+
+    options = Table(title="Config group options (select with GROUP=OPTION)")
+    options.add_column("group")
+    options.add_column("options")
+    for group, names in sorted(_group_options().items()):
+        options.add_row(group, ", ".join(names))
+    console.print(options)
+    if host.blocked:
+        console.print(f"blocked plugins: {', '.join(host.blocked)}")
