@@ -19,6 +19,15 @@ defaults:
 seed: 0
 
 hydra:
+  help:
+    app_name: momallm
+    header: |
+      momallm: language-grounded interactive object search (MoMa-LLM) as pluggable stages.
+      Swap a stage with GROUP=OPTION (e.g. planner=random), change a value with KEY=VALUE,
+      sweep with --multirun (-m). `momallm-plugins` lists every installed stage.
+    footer: |
+      Outputs go to outputs/runs/ (single runs) and outputs/multirun/ (sweeps).
+      Aggregate results with `momallm-report DIR...`.
   run:
     dir: outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:
