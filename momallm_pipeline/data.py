@@ -213,6 +213,41 @@ class NavGraph:
             return nodes, np.zeros((0, 2))
         return nodes, np.array([self.graph.nodes[n]["pos"] for n in nodes], dtype=float)
 
+    def _search_index(self) -> tuple[list[int], np.ndarray, Any, dict[int, np.ndarray]]:
+        """Nodes, positions, a scipy CSR of edge lengths and a per-source distance cache,
+        built once per graph (rebuilt if nodes or edges were added or removed)."""
+        key = (self.graph.number_of_nodes(), self.graph.number_of_edges())
+        cache = self.__dict__.get("_search_cache")
+        if cache is None or cache[0] != key:
+            from scipy import sparse
+
+            nodes, pos = self.positions()
+            index = {n: k for k, n in enumerate(nodes)}
+            rows, cols, weights = [], [], []
+            for a, b, data in self.graph.edges(data=True):
+                length = data.get("length")
+                if length is None:
+                    length = float(np.linalg.norm(pos[index[a]] - pos[index[b]]))
+                rows.append(index[a])
+                cols.append(index[b])
+                weights.append(max(float(length), 1e-9))  # a zero would vanish from the matrix
+            n = len(nodes)
+            csr = sparse.coo_matrix((weights + weights, (rows + cols, cols + rows)), shape=(n, n)).tocsr()
+            cache = (key, nodes, pos, csr, {})
+            self.__dict__["_search_cache"] = cache
+        return cache[1], cache[2], cache[3], cache[4]
+
+    def node_distances(self, source: int) -> np.ndarray:
+        """Path lengths (metres, ``inf`` if unreachable) from the node at index ``source`` of
+        :meth:`positions` to every node. One single-source Dijkstra per source, cached, so
+        the many queries a planner makes from the robot's position cost one search."""
+        from scipy.sparse import csgraph
+
+        _, _, csr, cache = self._search_index()
+        if source not in cache:
+            cache[source] = csgraph.dijkstra(csr, directed=False, indices=source)
+        return cache[source]
+
 
 @dataclass
 class Room:
@@ -308,17 +343,14 @@ class SceneGraph:
         straight = math.dist(start[:2], goal[:2])
         if self.nav_graph is None or self.nav_graph.graph.number_of_nodes() == 0:
             return straight
-        import networkx as nx
-
-        nodes, pos = self.nav_graph.positions()
-        a = int(np.argmin(np.linalg.norm(pos - np.asarray(start[:2]), axis=1)))
-        b = int(np.argmin(np.linalg.norm(pos - np.asarray(goal[:2]), axis=1)))
+        _, pos, _, _ = self.nav_graph._search_index()
+        a = int(np.argmin(np.linalg.norm(pos - np.asarray(start[:2], dtype=float), axis=1)))
+        b = int(np.argmin(np.linalg.norm(pos - np.asarray(goal[:2], dtype=float), axis=1)))
         ends = float(np.linalg.norm(pos[a] - start[:2]) + np.linalg.norm(pos[b] - goal[:2]))
-        try:
-            mid = nx.shortest_path_length(self.nav_graph.graph, nodes[a], nodes[b], weight="length")
-        except nx.NetworkXNoPath:
+        mid = float(self.nav_graph.node_distances(a)[b])
+        if not math.isfinite(mid):
             return straight
-        return max(straight, ends + float(mid))
+        return max(straight, ends + mid)
 
     # -- export ------------------------------------------------------------------
     def to_node_link(self) -> dict[str, Any]:
