@@ -185,10 +185,13 @@ class SkillExecutor(Protocol):
 
 class LLMBackend(Protocol):
     def complete(self, messages: Sequence[Mapping[str, str]], *, grammar: str | None = None,
-                 tag: str = "") -> "LLMReply":
+                 tag: str = "", template: str = "") -> "LLMReply":
         """One chat completion. ``grammar`` is an optional GBNF grammar the reply must match
         (backends that cannot constrain ignore it). ``tag`` names the caller for logs
-        and cache-miss messages (e.g. ``"episode e3 step 4 planner"``)."""
+        and cache-miss messages (e.g. ``"episode e3 step 4 planner"``). ``template``
+        (optional to implement) names the prompt template and its version, e.g.
+        ``"structured-1"``; it is part of the LLM cache key, so a changed wording never
+        replays an old answer. Callers check that a backend accepts it before passing it."""
 
 
 @dataclass
