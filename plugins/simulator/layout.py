@@ -23,7 +23,7 @@ Conventions the backend relies on (beyond LAYOUT_CONTRACT.md):
   frame; objects "inside" lie within one (``PlacedObject.part`` says which).
 * Objects "on" rest on the top surface: ``position[2] - size[2] / 2 == item height``.
 
-Optional fields added to the contract (compatible defaults): ``DoorSlot.height`` (2.05 m),
+Optional fields added to the contract (compatible defaults): ``DoorSlot.height`` (2.4 m = wall height),
 ``DoorSlot.thickness`` (0.04 m, the leaf), ``PlacedObject.part`` (0: which compartment /
 drawer an inside object is in), ``PlacedObject.yaw`` (0.0), ``Layout.spec_name`` ("").
 """
@@ -38,9 +38,10 @@ from typing import Any
 PANEL = 0.02
 #: Wall thickness (m) and height (m) used by the generator.
 WALL_THICKNESS = 0.10
-WALL_HEIGHT = 2.5
-#: Hinged room-door leaf height and thickness (m).
-DOOR_HEIGHT = 2.05
+WALL_HEIGHT = 2.4
+#: Hinged room-door leaf height and thickness (m). The leaf fills the opening up to the
+#: wall top, so walls need no lintel piece above doors (WallSegment has no base height).
+DOOR_HEIGHT = 2.4
 DOOR_THICKNESS = 0.04
 
 

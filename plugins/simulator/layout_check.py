@@ -1,0 +1,169 @@
+"""Geometric checks on layouts: rasterised free space, robot reachability, overlaps.
+
+Used by the furniture placer (per room, while placing) and by the tests (whole
+apartment). A robot of radius ``ROBOT_RADIUS`` + ``CLEARANCE`` fits where the Euclidean
+distance transform of free floor exceeds that radius (scipy.ndimage); reachable space is
+the connected component of that eroded free space holding the door approach points.
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+from scipy import ndimage
+
+from momallm_pipeline_plugins.simulator.layout import WALL_THICKNESS, FurnitureItem, Layout, RoomBox
+
+RES = 0.05  # raster cell (m)
+ROBOT_RADIUS = 0.25  # half the 0.5 m robot footprint (m)
+CLEARANCE = 0.03  # extra free margin around the robot (m)
+REACH_DEPTH = 0.6  # the robot's centre must get this close to a receptacle's front (m)
+DOOR_ZONE_DEPTH = 1.0  # clear floor kept on both sides of every door (m)
+DOOR_ZONE_SIDE = 0.15  # the zone is this much wider than the opening on each side (m)
+DOOR_SEED_DEPTH = 0.5  # door approach point, this far into the room from the wall (m)
+
+Rect = tuple[float, float, float, float]
+
+
+def overlaps(a: Rect, b: Rect, eps: float = 1e-6) -> bool:
+    """True if two (x0, y0, x1, y1) rectangles share area (touching is fine)."""
+    return a[0] < b[2] - eps and b[0] < a[2] - eps and a[1] < b[3] - eps and b[1] < a[3] - eps
+
+
+def inside(a: Rect, box: Rect, eps: float = 1e-6) -> bool:
+    return a[0] >= box[0] - eps and a[1] >= box[1] - eps and a[2] <= box[2] + eps and a[3] <= box[3] + eps
+
+
+def room_rect(r: RoomBox) -> Rect:
+    return (r.xmin, r.ymin, r.xmax, r.ymax)
+
+
+def door_zone(door, room: RoomBox, depth: float = DOOR_ZONE_DEPTH) -> Rect:
+    """The clear zone on ``room``'s side of ``door`` (inside the room interior)."""
+    cx, cy = door.center
+    hw = door.width / 2 + DOOR_ZONE_SIDE
+    if door.wall_axis == "x":
+        if cy > room.ymax - 1e-6:  # door on the room's top wall
+            return (cx - hw, room.ymax - depth, cx + hw, room.ymax)
+        return (cx - hw, room.ymin, cx + hw, room.ymin + depth)
+    if cx > room.xmax - 1e-6:
+        return (room.xmax - depth, cy - hw, room.xmax, cy + hw)
+    return (room.xmin, cy - hw, room.xmin + depth, cy + hw)
+
+
+def door_seed(door, room: RoomBox) -> tuple[float, float]:
+    cx, cy = door.center
+    if door.wall_axis == "x":
+        return (cx, room.ymax - DOOR_SEED_DEPTH) if cy > room.ymax - 1e-6 else (cx, room.ymin + DOOR_SEED_DEPTH)
+    return (room.xmax - DOOR_SEED_DEPTH, cy) if cx > room.xmax - 1e-6 else (room.xmin + DOOR_SEED_DEPTH, cy)
+
+
+def reach_zones(item: FurnitureItem, free_standing: bool = False, depth: float = REACH_DEPTH) -> list[Rect]:
+    """Floor rectangles from which the item can be reached: its front (or every side)."""
+    x0, y0, x1, y1 = item.footprint()
+    sides = {
+        (0.0, 1.0): (x0, y1, x1, y1 + depth), (0.0, -1.0): (x0, y0 - depth, x1, y0),
+        (1.0, 0.0): (x1, y0, x1 + depth, y1), (-1.0, 0.0): (x0 - depth, y0, x0, y1),
+    }
+    if free_standing:
+        return list(sides.values())
+    nx_, ny_ = item.front_normal()
+    return [sides[(round(nx_), round(ny_))]]
+
+
+class Grid:
+    """A boolean raster over ``bounds`` with cell size ``res``."""
+
+    def __init__(self, bounds: Rect, res: float = RES):
+        self.x0, self.y0 = bounds[0], bounds[1]
+        self.res = res
+        self.shape = (int(np.ceil((bounds[3] - bounds[1]) / res)) + 1, int(np.ceil((bounds[2] - bounds[0]) / res)) + 1)
+        self.a = np.zeros(self.shape, dtype=bool)
+
+    def window(self, r: Rect) -> tuple[slice, slice]:
+        """Cells whose centres lie inside the rectangle."""
+        c0 = int(np.ceil((r[0] - self.x0) / self.res - 0.5 - 1e-9))
+        c1 = int(np.floor((r[2] - self.x0) / self.res - 0.5 + 1e-9)) + 1
+        r0 = int(np.ceil((r[1] - self.y0) / self.res - 0.5 - 1e-9))
+        r1 = int(np.floor((r[3] - self.y0) / self.res - 0.5 + 1e-9)) + 1
+        return slice(max(r0, 0), max(min(r1, self.shape[0]), 0)), slice(max(c0, 0), max(min(c1, self.shape[1]), 0))
+
+    def set(self, r: Rect, value: bool) -> None:
+        self.a[self.window(r)] = value
+
+    def cell(self, x: float, y: float) -> tuple[int, int]:
+        return (int(np.floor((y - self.y0) / self.res)), int(np.floor((x - self.x0) / self.res)))
+
+
+def reachable_mask(free: np.ndarray, res: float, seeds: list[tuple[int, int]],
+                   radius: float = ROBOT_RADIUS + CLEARANCE) -> np.ndarray:
+    """Cells a robot centre can reach from any seed (eroded free space, connected)."""
+    padded = np.pad(free, 1, constant_values=False)
+    ok = ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * res > radius
+    labels, _ = ndimage.label(ok)
+    ids = {labels[s] for s in seeds if 0 <= s[0] < free.shape[0] and 0 <= s[1] < free.shape[1] and labels[s] > 0}
+    return np.isin(labels, list(ids)) if ids else np.zeros_like(ok)
+
+
+def zone_hit(grid: Grid, mask: np.ndarray, zone: Rect) -> bool:
+    return bool(mask[grid.window(zone)].any())
+
+
+# ------------------------------------------------------------------ whole-apartment checks
+
+def free_grid(layout: Layout, doors_open: bool = True, res: float = RES) -> Grid:
+    g = Grid(layout.bounds, res)
+    for r in layout.rooms:
+        g.set(room_rect(r), True)
+    if doors_open:
+        t = WALL_THICKNESS
+        for d in layout.doors:
+            cx, cy = d.center
+            hw = d.width / 2
+            g.set((cx - hw, cy - t, cx + hw, cy + t) if d.wall_axis == "x" else (cx - t, cy - hw, cx + t, cy + hw), True)
+    for f in layout.furniture:
+        g.set(f.footprint(), False)
+    return g
+
+
+def unreachable_receptacles(layout: Layout, free_standing: set[str] = frozenset({"dining_table"})) -> list[int]:
+    """Ids of receptacles whose approach zones the robot cannot reach from the doors
+    (all doors open). Empty for a good layout."""
+    g = free_grid(layout, doors_open=True)
+    seeds = [g.cell(*door_seed(d, layout.room(rid))) for d in layout.doors for rid in d.rooms if rid >= 0]
+    mask = reachable_mask(g.a, g.res, seeds)
+    bad = []
+    for f in layout.furniture:
+        if f.kind != "receptacle":
+            continue
+        zones = reach_zones(f, free_standing=f.category in free_standing)
+        if not any(zone_hit(g, mask, z) for z in zones):
+            bad.append(f.item_id)
+    return bad
+
+
+def door_graph(layout: Layout) -> nx.Graph:
+    g = nx.Graph()
+    g.add_nodes_from(r.room_id for r in layout.rooms)
+    for d in layout.doors:
+        a, b = d.rooms
+        if a >= 0 and b >= 0:
+            g.add_edge(a, b, door=d.door_id)
+    return g
+
+
+def furniture_overlaps(layout: Layout) -> list[tuple[int, int]]:
+    fs = layout.furniture
+    return [(a.item_id, b.item_id) for i, a in enumerate(fs) for b in fs[i + 1:] if overlaps(a.footprint(), b.footprint())]
+
+
+def door_zone_violations(layout: Layout) -> list[tuple[int, int]]:
+    """(item_id, door_id) pairs where furniture intrudes on a door's clear zone."""
+    out = []
+    for d in layout.doors:
+        for rid in d.rooms:
+            if rid < 0:
+                continue
+            z = door_zone(d, layout.room(rid))
+            out += [(f.item_id, d.door_id) for f in layout.furniture if overlaps(f.footprint(), z)]
+    return out
