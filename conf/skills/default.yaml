@@ -1,0 +1,23 @@
+# Skills on the BEV map (plugins/skills/default.py). Metres, degrees, costs per cell (free = 1).
+defaults:
+  - default_schema
+  - _self_
+impl: default
+step_size: 0.1              # forward distance of one low-level step
+turn_step_deg: 10.0         # rotation of one low-level step
+interaction_steps: 30       # low-level steps charged per open or close
+observe_every: 3            # render + map update every this many motion steps (and whenever the robot stops)
+look_around: true           # at episode start, turn a full circle (36 steps) to perceive
+navigate_radius: 1.5        # navigate stops within this distance of the object ...
+navigate_min_distance: 0.4  # ... and no closer than this
+interact_radius: 1.0        # pre-grasp pose for open/close within this distance ...
+interact_min_distance: 0.45 # ... and no closer than this
+door_cone_deg: 50.0         # doors: stand within this angle of the door's normal
+door_step_through: 1.0      # after opening a door, drive this far past it
+frontier_radius: 0.4        # explore stops within this distance of the frontier point
+max_replans: 15             # re-plans per skill (path blocked in the map, or a collision) before giving up
+unexplored_cost: 5.0        # cost of an unexplored cell
+inflation_radius: 0.3       # cells closer than this to an obstacle are inflated
+inflation_cost: 100.0       # cost of an inflated cell (very expensive, still passable)
+margin: 0.3                 # beyond the inflation, extra clearance cost over this width ...
+margin_cost: 4.0            # ... falling linearly from this value to 0

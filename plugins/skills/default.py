@@ -1,0 +1,330 @@
+"""``skills=default``: navigate, go_to_and_open, close, explore and done on the BEV map.
+
+Every skill plans with A*/Dijkstra on the cost map of ``plugins/common/navigation.py``,
+drives in low-level increments (see ``motion.py`` for the step accounting), perceives on
+the way, and re-plans when the map shows the rest of its path blocked or a move collides.
+A skill returns ``invalid_argument`` without moving when the action cannot apply (set
+``invalid_reason``, an unknown target, opening something open), ``failure`` when it ran
+and did not achieve its goal, ``success`` otherwise; the reason says why.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from momallm_pipeline.config import StageConfig
+from momallm_pipeline.data import OCCUPIED, UNEXPLORED, Action, EpisodeSpec, MapState, SceneGraph, SkillResult
+from momallm_pipeline.hookspecs import StageImpl, hookimpl
+
+from momallm_pipeline_plugins.common import navigation as nav
+
+from .motion import Motion
+
+
+@dataclass
+class DefaultSkillsConfig(StageConfig):
+    """Skill parameters. Distances in metres, angles in degrees, costs per cell (free = 1)."""
+
+    impl: str = "default"
+    step_size: float = 0.1  # forward distance of one low-level step
+    turn_step_deg: float = 10.0  # rotation of one low-level step
+    interaction_steps: int = 30  # low-level steps charged per open or close
+    observe_every: int = 3  # render + map update every this many motion steps (and at stops)
+    look_around: bool = True  # reset(): turn a full circle to perceive the start
+    navigate_radius: float = 1.5  # navigate ends within this distance of the object ...
+    navigate_min_distance: float = 0.4  # ... and not closer than this
+    interact_radius: float = 1.0  # pre-grasp pose for open/close: within this distance ...
+    interact_min_distance: float = 0.45  # ... and not closer than this
+    door_cone_deg: float = 50.0  # doors: stand within this angle of the door's normal
+    door_step_through: float = 1.0  # after opening a door, drive this far past it
+    frontier_radius: float = 0.4  # explore ends within this distance of the frontier point
+    max_replans: int = 15  # re-plans per skill (path blocked in the map or a collision) before it gives up
+    unexplored_cost: float = 5.0
+    inflation_radius: float = 0.3  # cells nearer an obstacle are inflated (robot radius + slack)
+    inflation_cost: float = 100.0
+    margin: float = 0.3  # extra clearance with a cost falling linearly to 0
+    margin_cost: float = 4.0
+
+
+class DefaultSkills:
+    """The SkillExecutor of the paper's action set."""
+
+    def __init__(self, config, context) -> None:
+        self.cfg = config
+        self.context = context
+        self.cost_params = nav.CostParams.from_config(config)
+        self.motion: Motion | None = None
+        self.episode: EpisodeSpec | None = None
+
+    # -- protocol ---------------------------------------------------------------------------
+    def reset(self, episode: EpisodeSpec) -> SkillResult:
+        sim = self.context.stage("simulator")
+        mapper = self.context.stage("mapper")
+        self.motion = Motion(sim, mapper, self.cfg.step_size, self.cfg.turn_step_deg, self.cfg.observe_every)
+        self.episode = episode
+        log = self.motion.start()
+        self.motion.observe()
+        if self.cfg.look_around:
+            self.motion.turn_full()
+        return log.result("success", "looked around" if self.cfg.look_around else "observed")
+
+    def execute(self, action: Action, scene_graph: SceneGraph) -> SkillResult:
+        if self.motion is None:
+            raise RuntimeError("skills.execute called before skills.reset")
+        log = self.motion.start()
+        if action.invalid_reason:
+            return log.result("invalid_argument", action.invalid_reason)
+        handler = {"navigate": self._navigate, "go_to_and_open": self._open, "close": self._close,
+                   "explore": self._explore, "done": self._done}.get(action.name)
+        if handler is None:
+            return log.result("invalid_argument", f"unknown action {action.name!r}")
+        status, reason = handler(action, scene_graph)
+        return log.result(status, reason)
+
+    # -- skills -----------------------------------------------------------------------------
+    def _navigate(self, action: Action, sg: SceneGraph) -> tuple[str, str]:
+        obj = sg.objects.get(action.target_id) if action.target_id is not None else None
+        if obj is None:
+            return "invalid_argument", f"no known object {action.object or action.target_id!r} to navigate to"
+        ok, why = self._approach(obj.instance_id, obj.position[:2], self.cfg.navigate_radius,
+                                 self.cfg.navigate_min_distance, cone=None)
+        return ("success", f"reached {obj.category}") if ok else ("failure", why)
+
+    def _open(self, action: Action, sg: SceneGraph) -> tuple[str, str]:
+        return self._articulate(action, sg, opening=True)
+
+    def _close(self, action: Action, sg: SceneGraph) -> tuple[str, str]:
+        return self._articulate(action, sg, opening=False)
+
+    def _articulate(self, action: Action, sg: SceneGraph, opening: bool) -> tuple[str, str]:
+        verb = "open" if opening else "close"
+        obj = sg.objects.get(action.target_id) if action.target_id is not None else None
+        door = sg.doors.get(action.target_id) if action.target_id is not None else None
+        if obj is None and door is None:
+            return "invalid_argument", f"no known object {action.object or action.target_id!r} to {verb}"
+        iid = obj.instance_id if obj is not None else door.instance_id  # type: ignore[union-attr]
+        category = obj.category if obj is not None else "door"
+        is_door = (obj.kind == "door") if obj is not None else True
+        state = obj.state if obj is not None else door.state  # type: ignore[union-attr]
+        openable = obj.openable if obj is not None else True
+        if not openable:
+            return "invalid_argument", f"the {category} cannot be opened or closed"
+        if opening and state == "open":
+            return "invalid_argument", f"the {category} is already open"
+        if not opening and state == "closed":
+            return "invalid_argument", f"the {category} is already closed"
+        xy = obj.position[:2] if obj is not None else door.position  # type: ignore[union-attr]
+        side_normal = self._door_normal(iid) if is_door and opening else None
+        ok, why = self._approach(iid, xy, self.cfg.interact_radius, self.cfg.interact_min_distance, cone=side_normal)
+        if not ok:
+            return "failure", why
+        motion = self.motion
+        assert motion is not None
+        done, reason = (motion.sim.open if opening else motion.sim.close)(iid)
+        motion.interact(self.cfg.interaction_steps)
+        if not done:
+            motion.observe()
+            return "failure", f"could not {verb} the {category}: {reason}"
+        motion.mapper.forget_instance(iid)
+        motion.log.state_changed = True
+        motion.observe()
+        if is_door and opening:
+            passed, why = self._step_through(xy, side_normal)
+            if not passed:
+                return "success", f"opened the door; did not step through ({why})"
+            return "success", "opened the door and stepped through"
+        return "success", f"{verb}d the {category}"
+
+    def _explore(self, action: Action, sg: SceneGraph) -> tuple[str, str]:
+        point = self._frontier_point(action, sg)
+        if isinstance(point, str):
+            return "invalid_argument", point
+        radius = float(self.cfg.frontier_radius)
+        ok, why = self._go(lambda st, cost: nav.point_region(cost, point, radius), "the frontier",
+                           face=None)
+        if not ok:
+            return "failure", why
+        self._face_unexplored()
+        return "success", "reached the frontier"
+
+    def _done(self, action: Action, sg: SceneGraph) -> tuple[str, str]:
+        assert self.motion is not None and self.episode is not None
+        accepted = set(self.episode.accepted_categories)
+        seen = sorted({o.category for o in self.motion.mapper.state.objects.values() if o.category in accepted})
+        if seen:
+            return "success", f"the {seen[0]} has been seen"
+        return "failure", f"no {self.episode.target} has been seen"
+
+    # -- helpers ----------------------------------------------------------------------------
+    def _frontier_point(self, action: Action, sg: SceneGraph) -> tuple[float, float] | str:
+        """The frontier to drive to: by id, by point, or the room's nearest (leading out first)."""
+        if action.target_id is not None:
+            for f in sg.frontiers:
+                if f.frontier_id == action.target_id:
+                    return f.point
+            if action.point is None:
+                return f"no frontier with id {action.target_id}"
+        if action.point is not None:
+            return (float(action.point[0]), float(action.point[1]))
+        room = sg.room_by_label(action.room) if action.room else None
+        if room is None:
+            return f"no room named {action.room!r}"
+        pose = self.motion.pose  # type: ignore[union-attr]
+        for kind in ("leading_out", "within_room"):
+            options = sg.frontiers_in(room.room_id, kind)  # type: ignore[arg-type]
+            if options:
+                best = min(options, key=lambda f: sg.path_distance(pose.xy, f.point))
+                return best.point
+        return f"the {room.label} has no unexplored space"
+
+    def _door_normal(self, iid: int) -> np.ndarray | None:
+        state = self.motion.mapper.state  # type: ignore[union-attr]
+        seen = state.objects.get(iid)
+        if seen is None:
+            return None
+        axes = nav.footprint_axes(seen.footprint, state.frame)
+        return None if axes is None else axes[1]
+
+    def _approach(self, iid: int, xy, radius: float, min_distance: float, cone) -> tuple[bool, str]:
+        """Drive into the region around an object, then face it."""
+        cone_deg = float(self.cfg.door_cone_deg) if cone is not None else 90.0
+
+        def region(state: MapState, cost: nav.CostMap) -> np.ndarray:
+            seen = state.objects.get(iid)
+            fp = seen.footprint if seen is not None else None
+            return nav.object_region(cost, state.occupancy, tuple(xy), radius, fp, min_distance, cone, cone_deg)
+
+        ok, why = self._go(region, "the object", face=xy)
+        return ok, why
+
+    def _step_through(self, door_xy, normal) -> tuple[bool, str]:
+        """After opening a door: drive to a point past it, on the side away from the robot."""
+        pose = self.motion.pose  # type: ignore[union-attr]
+        centre = np.asarray(door_xy, dtype=float)
+        if normal is None:
+            normal = centre - np.array(pose.xy)
+            if np.linalg.norm(normal) < 1e-6:
+                return False, "door direction unknown"
+            normal = normal / np.linalg.norm(normal)
+            side = -1.0
+        else:
+            side = float(np.sign(np.dot(np.array(pose.xy) - centre, normal)) or 1.0)
+        goal = tuple(centre - side * normal * float(self.cfg.door_step_through))
+        return self._go(lambda st, cost: nav.point_region(cost, goal, float(self.cfg.frontier_radius)),
+                        "the far side of the door", face=None)
+
+    def _face_unexplored(self) -> None:
+        """Turn towards the unexplored cells near the robot, so the frame looks into new space."""
+        motion = self.motion
+        assert motion is not None
+        state = motion.mapper.state
+        pose = motion.pose
+        frame = state.frame
+        r = int(math.ceil(2.0 / frame.cell_size))
+        c = frame.to_cell(pose.xy)
+        i0, j0 = max(0, c[0] - r), max(0, c[1] - r)
+        window = state.occupancy[i0:c[0] + r + 1, j0:c[1] + r + 1]
+        cells = np.argwhere(window == UNEXPLORED) + [i0, j0]
+        if len(cells) == 0:
+            return
+        d = frame.to_world(cells).mean(axis=0) - np.array(pose.xy)
+        if np.hypot(*d) > 1e-6:
+            motion.turn_to(math.atan2(d[1], d[0]))
+            motion.observe()
+
+    def _go(self, make_region, what: str, face) -> tuple[bool, str]:
+        """Plan into ``make_region(state, cost)`` and drive there, re-planning when the map
+        shows the path blocked or a move collides. Faces ``face`` (world x, y) on arrival."""
+        motion = self.motion
+        assert motion is not None
+        bumps: list[tuple[float, float]] = []  # where moves collided: impassable for this skill
+        for _ in range(int(self.cfg.max_replans) + 1):
+            state = motion.mapper.state
+            cost = nav.cost_map_of(state, self.cost_params)
+            self._add_bumps(cost, bumps)
+            region = make_region(state, cost)
+            if not region.any():
+                return False, f"no free place to stand near {what}"
+            start = tuple(state.frame.to_cell(motion.pose.xy))
+            if state.frame.contains(np.array(start)) and region[start]:
+                if face is not None:
+                    self._face(face)
+                return True, ""
+            found = nav.path_to_region(cost, start, region)
+            if found is None:
+                return False, f"no path to {what}"
+            cells, _ = found
+            points = state.frame.to_world(nav.shortcut(cells, cost)[1:])
+            outcome = self._follow(points)
+            if outcome == "blocked":
+                p = motion.pose
+                ahead = motion.step_size * 1.5
+                if points.size:
+                    d = points[0] - np.array(p.xy)
+                    yaw = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-6 else p.yaw
+                else:
+                    yaw = p.yaw
+                bumps.append((p.x + ahead * math.cos(yaw), p.y + ahead * math.sin(yaw)))
+        state = motion.mapper.state
+        cost = nav.cost_map_of(state, self.cost_params)
+        region = make_region(state, cost)
+        start = tuple(state.frame.to_cell(motion.pose.xy))
+        if state.frame.contains(np.array(start)) and region.any() and region[start]:
+            if face is not None:
+                self._face(face)
+            return True, ""
+        return False, f"could not reach {what} after {self.cfg.max_replans} re-plans"
+
+    def _add_bumps(self, cost: nav.CostMap, bumps: list[tuple[float, float]]) -> None:
+        if not bumps:
+            return
+        cells = cost.frame.to_cell(np.array(bumps))
+        r = max(1, int(round(0.1 / cost.frame.cell_size)))
+        for ci, cj in cells:
+            i0, j0 = max(0, ci - r), max(0, cj - r)
+            cost.weights[i0:ci + r + 1, j0:cj + r + 1] = np.inf
+
+    def _follow(self, points: np.ndarray) -> str:
+        """Drive through world waypoints; interrupt when the map shows the rest blocked."""
+        motion = self.motion
+        assert motion is not None
+        remaining = [np.asarray(p) for p in points]
+
+        def blocked_ahead() -> bool:
+            state = motion.mapper.state
+            here = np.array(motion.pose.xy)
+            chain = [here] + remaining
+            cells = [nav.segment_cells(*state.frame.to_cell(np.stack([a, b]))) for a, b in zip(chain, chain[1:])]
+            if not cells:
+                return False
+            c = np.concatenate(cells)
+            inside = state.frame.contains(c)
+            c = c[inside]
+            hit = state.occupancy[c[:, 0], c[:, 1]] == OCCUPIED
+            return bool(hit[1:].any())  # the robot's own cell never blocks
+
+        while remaining:
+            outcome = motion.drive_to(remaining[0], on_frame=blocked_ahead)
+            if outcome != "arrived":
+                return outcome
+            remaining.pop(0)
+        motion.observe()
+        return "arrived"
+
+    def _face(self, xy) -> None:
+        motion = self.motion
+        assert motion is not None
+        p = motion.pose
+        d = np.asarray(xy[:2], dtype=float) - np.array(p.xy)
+        if np.hypot(*d) > 1e-6:
+            motion.turn_to(math.atan2(d[1], d[0]))
+        motion.observe()
+
+
+@hookimpl
+def momallm_skill_executors():
+    return [StageImpl(name="default", factory=DefaultSkills, schema=DefaultSkillsConfig,
+                      description="A*-driven navigate / open / close / explore / done with step accounting")]

@@ -1,0 +1,127 @@
+"""Per-episode figure ``episode_<id>.png``: what the robot mapped, where it drove, what it
+did where, and where the target really was.
+
+A lifecycle plugin: ``momallm_run_start`` reads ``output.episode_figures``;
+``momallm_step_end`` remembers where each action ended; ``momallm_episode_end`` draws.
+Target locations come from ground truth: the figure is evaluation, never planner input.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from momallm_pipeline.hookspecs import hookimpl
+
+#: run_dir -> whether figures are wanted (set at run start; default on).
+_ENABLED: dict[str, bool] = {}
+#: episode id -> [(step, call, status, end (x, y), target (x, y) or None)]
+_STEPS: dict[str, list[tuple[int, str, str, tuple[float, float], tuple[float, float] | None]]] = {}
+
+STATUS_COLOURS = {"success": "#1a9850", "failure": "#d73027", "invalid_argument": "#fdae61"}
+
+
+@hookimpl
+def momallm_run_start(config, run_dir):
+    output = config.get("output") if config is not None else None
+    _ENABLED[str(run_dir)] = bool(output.get("episode_figures", True)) if output is not None else True
+
+
+@hookimpl
+def momallm_step_end(episode, record, run_dir):
+    if not _ENABLED.get(str(run_dir), True):
+        return
+    pose = record.robot_pose
+    point = record.action.point
+    _STEPS.setdefault(episode.episode_id, []).append(
+        (record.step, record.action.call(), record.result.status, (pose.x, pose.y),
+         None if point is None else (float(point[0]), float(point[1]))))
+
+
+@hookimpl
+def momallm_episode_end(episode, result, scene_graph, map_state, ground_truth, run_dir):
+    steps = _STEPS.pop(episode.episode_id, [])
+    if not _ENABLED.get(str(run_dir), True) or map_state is None:
+        return
+    draw_episode(Path(run_dir) / f"episode_{episode.episode_id}.png", episode, result, map_state,
+                 ground_truth, steps)
+
+
+def target_locations(ground_truth, map_state, accepted) -> np.ndarray:
+    """World (x, y) of the target instances: ground-truth positions when the simulator gives
+    them, else the mapped positions of seen target instances."""
+    pts: list[tuple[float, float]] = []
+    if ground_truth is not None:
+        positions = getattr(ground_truth, "object_position", None) or {}
+        for iid in ground_truth.target_instances:
+            if iid in positions:
+                pts.append((float(positions[iid][0]), float(positions[iid][1])))
+    if not pts:
+        pts = [o.position[:2] for o in map_state.objects.values() if o.category in accepted]
+    return np.asarray(pts, dtype=float).reshape(-1, 2)
+
+
+def draw_episode(path: Path, episode, result, map_state, ground_truth, steps: list[Any]) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+
+    frame = map_state.frame
+    nx, ny = frame.shape
+    x0, y0 = frame.origin
+    extent = (x0, x0 + nx * frame.cell_size, y0, y0 + ny * frame.cell_size)
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(13, 7), gridspec_kw={"width_ratios": [2.2, 1]})
+    cmap = ListedColormap(["#d9d9d9", "#ffffff", "#252525"])  # unexplored, free, occupied
+    ax.imshow(map_state.occupancy.T, origin="lower", extent=extent, cmap=cmap, vmin=0, vmax=2,
+              interpolation="nearest")
+
+    accepted = set(episode.accepted_categories)
+    for o in map_state.objects.values():
+        colour = "#e31a1c" if o.category in accepted else ("#6a3d9a" if o.kind == "door" else "#1f78b4")
+        ax.plot(o.position[0], o.position[1], "s", ms=3, color=colour, alpha=0.7)
+
+    traj = np.asarray(result.trajectory, dtype=float).reshape(-1, 2)
+    if len(traj):
+        ax.plot(traj[:, 0], traj[:, 1], "-", color="#3182bd", lw=1.6, label="robot path")
+        ax.plot(traj[0, 0], traj[0, 1], "o", ms=9, mfc="none", mec="#3182bd", mew=2, label="start")
+
+    targets = target_locations(ground_truth, map_state, accepted)
+    if len(targets):
+        ax.plot(targets[:, 0], targets[:, 1], "*", ms=18, color="#e31a1c", mec="k", label=f"{episode.target} (true)")
+
+    lines = []
+    for n, (step, call, status, end, point) in enumerate(steps, 1):
+        colour = STATUS_COLOURS.get(status, "k")
+        if point is not None:
+            ax.plot([end[0], point[0]], [end[1], point[1]], ":", color=colour, lw=1)
+        ax.plot(end[0], end[1], "o", ms=13, color=colour, mec="k", alpha=0.85)
+        ax.annotate(str(n), end, ha="center", va="center", fontsize=7, color="k", weight="bold")
+        lines.append(f"{n:>2}. {call}  [{status}]")
+    if not steps:  # steps were not recorded (e.g. figure drawn outside a run): use the record
+        lines = [f"{n:>2}. {a['call']}  [{a['result']}]" for n, a in enumerate(result.actions, 1)]
+
+    outcome = "SUCCESS" if result.success else "FAILURE"
+    ax.set_title(f"{episode.episode_id}: {episode.instruction} in {episode.scene}: {outcome} "
+                 f"({result.termination})", fontsize=10, color="#1a9850" if result.success else "#d73027")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_aspect("equal")
+    ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    side.axis("off")
+    shortest = result.shortest_path_length
+    shortest_txt = f"{shortest:.1f} m" if isinstance(shortest, (int, float)) and np.isfinite(shortest) else "unknown"
+    summary = (f"low-level steps: {result.low_level_steps}\nhigh-level steps: {result.high_level_steps}\n"
+               f"distance: {result.distance_traveled:.1f} m (shortest {shortest_txt})\n"
+               f"SPL: {result.spl:.2f}   interactions: {result.object_interactions}\n\n")
+    shown = lines[:40] + ([f"... {len(lines) - 40} more"] if len(lines) > 40 else [])
+    side.text(0.0, 1.0, summary + "\n".join(shown), va="top", ha="left", family="monospace", fontsize=7.5,
+              transform=side.transAxes)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
