@@ -520,6 +520,8 @@ class GroundTruth:
     ``room_polygons`` maps room id to world (x, y) vertices; ``object_room`` and
     ``object_container`` map instance ids to a room id / container instance id;
     ``occupancy`` is optionally the true BEV map (on ``frame``) with doors open.
+    ``object_position`` optionally maps instance ids to their world (x, y, z) centres (for
+    figures and diagnostics).
     """
 
     room_types: dict[int, str]
@@ -531,6 +533,7 @@ class GroundTruth:
     shortest_path_length: float
     occupancy: np.ndarray | None = None
     frame: GridFrame | None = None
+    object_position: dict[int, tuple[float, float, float]] = field(default_factory=dict)
 
     def room_of_point(self, x: float, y: float) -> int | None:
         """The room whose polygon contains world (x, y), or None."""
