@@ -12,6 +12,7 @@ rooms are exactly one wall thickness apart so shared walls coincide.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,8 +79,21 @@ def room_sizes(spec: SceneSpec, rng: np.random.Generator, corridor_width: float)
             continue
         lo, hi = types[r.room_type]["side"]
         top = lo + (hi - lo) * hi_frac
-        out.append((_snap(rng.uniform(lo, top)), _snap(rng.uniform(lo, top))))
+        w, d = _snap(rng.uniform(lo, top)), _snap(rng.uniform(lo, top))
+        need = _floor_need(r.furniture or ())
+        if w * d < need:  # a listed inventory needs room: grow both sides (at most 30 % past the range)
+            k = min(math.sqrt(need / (w * d)), 1.3 * hi / max(w, d))
+            w, d = _snap(w * k), _snap(d * k)
+        out.append((w, d))
     return out
+
+
+def _floor_need(furniture) -> float:
+    """Rough floor area (m^2) a listed inventory needs: footprints with their front
+    zones, doubled for circulation, plus door zones."""
+    rec = load_priors()["receptacles"]
+    a = sum(rec[c]["size"][0] * (rec[c]["size"][1] + 0.6) for c in furniture)
+    return 2.0 * a + 2.0 if furniture else 0.0
 
 
 def plan_floor(spec: SceneSpec, rng: np.random.Generator, t: float = WALL_THICKNESS) -> Plan:
@@ -315,7 +329,14 @@ def _door(a: RoomBox, b: RoomBox, width: float, rng: np.random.Generator, t: flo
     if free < 2 * DOOR_MARGIN - 1e-9:
         return None
     m = min(0.3, free / 2)
-    c = rng.uniform(lo + width / 2 + m, hi - width / 2 - m) if free > 2 * m else (lo + hi) / 2
+    c_lo, c_hi = lo + width / 2 + m, hi - width / 2 - m
+    if free <= 2 * m:
+        c = (lo + hi) / 2
+    elif rng.random() < 0.75:  # doors mostly sit near a corner, leaving long walls for furniture
+        jitter = rng.uniform(0.0, min(0.4, c_hi - c_lo))
+        c = c_lo + jitter if rng.random() < 0.5 else c_hi - jitter
+    else:
+        c = rng.uniform(c_lo, c_hi)
     c = float(np.clip(_snap(c), lo + width / 2 + DOOR_MARGIN, hi - width / 2 - DOOR_MARGIN))
     return DoorPlan(a=a.room_id, b=b.room_id, axis=axis, coord=round(coord, 4), center=round(c, 4), width=width)
 

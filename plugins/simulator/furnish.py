@@ -159,7 +159,7 @@ class RoomFurnisher:
         free = g.a.copy()
         for it in self.items + ([extra] if extra is not None else []):
             free[g.window(it.footprint())] = False
-        mask = lc.reachable_mask(free, g.res, self.seeds)
+        mask = lc.reachable_mask(free, g.res, self.seeds, radius=lc.ROBOT_RADIUS + lc.CLEARANCE + lc.GEN_MARGIN)
         if self.seeds and not mask.any():
             return False
         all_zones = self.zones + ([extra_zones] if extra_zones else [])
@@ -263,10 +263,35 @@ class RoomFurnisher:
         return placed
 
 
+ATTEMPTS = 16  # fresh tries of a room when a required item did not fit
+
+
 def furnish_room(room: RoomBox, doors: list, wants: list[Want], rng: np.random.Generator, first_id: int,
                  on_fail: str = "drop") -> tuple[list[FurnitureItem], list[Want]]:
     """Place ``wants`` in ``room``; returns the items and the wants that did not fit.
-    With ``on_fail == "error"`` a required item that does not fit raises PlacementError."""
+    Greedy placement can paint itself into a corner, so a room whose required items did
+    not all fit is furnished again from scratch (up to ATTEMPTS times, same generator).
+    With ``on_fail == "error"`` a required item that still does not fit raises
+    PlacementError."""
+    best = None
+    for _ in range(ATTEMPTS):
+        items, failed = _furnish_once(room, doors, wants, rng, first_id)
+        missing = [w for w in failed if w.required]
+        if best is None or (len(missing), len(failed)) < best[0]:
+            best = ((len(missing), len(failed)), items, failed, missing)
+        if not missing:
+            break
+    _, items, failed, missing = best
+    if missing and on_fail == "error":
+        w = load_priors()["receptacles"][missing[0].category]["size"]
+        raise PlacementError(f"could not place {missing[0].category!r} ({w[0]:.2f} x {w[1]:.2f} m) in "
+                             f"{room.room_type} room {room.room_id} ({room.width:.1f} x {room.depth:.1f} m) "
+                             f"after {ATTEMPTS} attempts")
+    return items, failed
+
+
+def _furnish_once(room: RoomBox, doors: list, wants: list[Want], rng: np.random.Generator,
+                  first_id: int) -> tuple[list[FurnitureItem], list[Want]]:
     pri = load_priors()["receptacles"]
     f = RoomFurnisher(room, doors, rng)
     chairs = sum(w.category == "chair" for w in wants)
@@ -276,7 +301,7 @@ def furnish_room(room: RoomBox, doors: list, wants: list[Want], rng: np.random.G
         s = pri[w.category]["size"]
         return s[0] * s[1]
 
-    rest.sort(key=lambda w: (w.category not in FREE_STANDING, -area(w)))
+    rest.sort(key=lambda w: (w.category in FREE_STANDING, not w.required, -area(w)))
     if room.room_type in NARROW_TYPES:
         rest = [w for w in rest if pri[w.category]["size"][1] <= 0.45 or w.required]
     next_id = first_id
@@ -287,9 +312,6 @@ def furnish_room(room: RoomBox, doors: list, wants: list[Want], rng: np.random.G
         it = f.place(w.category, next_id, size)
         if it is None:
             failed.append(w)
-            if w.required and on_fail == "error":
-                raise PlacementError(f"could not place {w.category!r} ({size[0]:.2f} x {size[1]:.2f} m) in "
-                                     f"{room.room_type} room {room.room_id} ({room.width:.1f} x {room.depth:.1f} m)")
             continue
         next_id += 1
         if w.category in FREE_STANDING:
@@ -301,10 +323,11 @@ def furnish_room(room: RoomBox, doors: list, wants: list[Want], rng: np.random.G
         got = f.place_chairs_at(table, min(chairs, 6), next_id, chair_size)
         next_id += len(got)
         chairs -= len(got)
-    for _ in range(chairs):
+    chair_wants = [w for w in wants if w.category == "chair"]
+    for k in range(chairs):
         it = f.place("chair", next_id, chair_size)
         if it is None:
-            failed.append(Want("chair", False, "priors"))
+            failed.append(chair_wants[len(chair_wants) - chairs + k])
             continue
         next_id += 1
     return f.items, failed

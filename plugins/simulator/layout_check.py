@@ -17,6 +17,7 @@ from momallm_pipeline_plugins.simulator.layout import WALL_THICKNESS, FurnitureI
 RES = 0.05  # raster cell (m)
 ROBOT_RADIUS = 0.25  # half the 0.5 m robot footprint (m)
 CLEARANCE = 0.03  # extra free margin around the robot (m)
+GEN_MARGIN = 0.05  # the generator demands this much more, so raster phase never flips a check (m)
 REACH_DEPTH = 0.6  # the robot's centre must get this close to a receptacle's front (m)
 DOOR_ZONE_DEPTH = 1.0  # clear floor kept on both sides of every door (m)
 DOOR_ZONE_SIDE = 0.15  # the zone is this much wider than the opening on each side (m)

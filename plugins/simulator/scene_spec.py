@@ -262,6 +262,8 @@ class _Validator:
             w = f"{where}[{j}]"
             if not isinstance(it, dict):
                 raise self.fail(w, f"expected a mapping like {{category: mug, in: cabinet}}, got {it!r}")
+            if True in it:  # YAML 1.1 reads a bare `on:` key as the boolean true
+                it = {("on" if k is True else k): v for k, v in it.items()}
             self._unknown_keys(f"{w}.", it, _OBJ_KEYS)
             cat = it.get("category")
             if cat not in self.objects:
