@@ -17,10 +17,16 @@ from momallm_pipeline.data import (
     OCCUPIED,
     UNEXPLORED,
     CameraIntrinsics,
+    FrontierNode,
     GridFrame,
     InstanceInfo,
+    MapState,
     Observation,
     Pose2D,
+    RobotState,
+    Room,
+    SceneGraph,
+    SceneObject,
 )
 
 
@@ -196,3 +202,13 @@ def door_open_pose(boxes: list[Box], door_id: int = 7) -> Box:
     d = next(b for b in boxes if b.instance_id == door_id)
     x = (d.lo[0] + d.hi[0]) / 2
     return Box((x + 0.05, d.lo[1], d.lo[2]), (x + 1.0, d.lo[1] + 0.04, d.hi[2]), door_id, "door", "door", True, True)
+
+
+def one_room_scene_graph(st: MapState) -> SceneGraph:
+    """A one-room scene graph straight from a map (the skills only need ids and points)."""
+    objs = {i: SceneObject(i, o.category, o.kind, 0, o.position, o.viewpoint, o.openable,
+                           None if o.is_open is None else ("open" if o.is_open else "closed"))
+            for i, o in st.objects.items()}
+    fronts = [FrontierNode(f.frontier_id, "leading_out", 0, f.point, f.size) for f in st.frontiers]
+    return SceneGraph(rooms={0: Room(0, "living room", [], (0.0, 0.0))}, objects=objs, doors={},
+                      frontiers=fronts, robot=RobotState(st.robot_pose, 0), map_state=st)

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from mapping_synth import BoxWorld, door_open_pose, intrinsics, room_with_door
+from mapping_synth import BoxWorld, door_open_pose, intrinsics, one_room_scene_graph, room_with_door
 from omegaconf import OmegaConf
 
 from momallm_pipeline.data import (
@@ -44,14 +44,7 @@ def setup(start=Pose2D(2.0, 2.0, 0.0), target="mug", **skill_overrides):
 
 
 def scene_graph(mapper) -> SceneGraph:
-    """A one-room scene graph straight from the map (the skills only need ids and points)."""
-    st = mapper.state
-    objs = {i: SceneObject(i, o.category, o.kind, 0, o.position, o.viewpoint, o.openable,
-                           None if o.is_open is None else ("open" if o.is_open else "closed"))
-            for i, o in st.objects.items()}
-    fronts = [FrontierNode(f.frontier_id, "leading_out", 0, f.point, f.size) for f in st.frontiers]
-    return SceneGraph(rooms={0: Room(0, "living room", [], (0.0, 0.0))}, objects=objs, doors={},
-                      frontiers=fronts, robot=RobotState(st.robot_pose, 0), map_state=st)
+    return one_room_scene_graph(mapper.state)
 
 
 def test_step_accounting_matches_hand_counts_on_a_scripted_route():

@@ -6,8 +6,8 @@ defaults:
 impl: greedy
 revisit_radius: 0.75        # m; skip frontiers this close to an earlier explore target
 frontier_radius: 0.4        # m; where explore would stop around a frontier
-interact_radius: 1.0        # m; where go_to_and_open would stand (max distance)
-interact_min_distance: 0.45 # m; ... and min distance
+interact_radius: 1.4        # m; where go_to_and_open would stand (max distance)
+interact_min_distance: 0.8  # m; ... and min distance
 unexplored_cost: 5.0        # cost of an unexplored cell
 inflation_radius: 0.3       # m; inflated zone around obstacles
 inflation_cost: 100.0       # cost of an inflated cell

@@ -10,9 +10,10 @@ observe_every: 3            # render + map update every this many motion steps (
 look_around: true           # at episode start, turn a full circle (36 steps) to perceive
 navigate_radius: 1.5        # navigate stops within this distance of the object ...
 navigate_min_distance: 0.4  # ... and no closer than this
-interact_radius: 1.0        # pre-grasp pose for open/close within this distance ...
-interact_min_distance: 0.45 # ... and no closer than this
+interact_radius: 1.4        # pre-grasp pose for open/close within this distance ...
+interact_min_distance: 0.8  # ... and no closer, so a swinging container front misses the base
 door_cone_deg: 50.0         # doors: stand within this angle of the door's normal
+front_cone_deg: 60.0        # containers: stand within this angle of the side they were seen from
 door_step_through: 1.0      # after opening a door, drive this far past it
 frontier_radius: 0.4        # explore stops within this distance of the frontier point
 max_replans: 15             # re-plans per skill (path blocked in the map, or a collision) before giving up

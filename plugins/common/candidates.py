@@ -32,8 +32,8 @@ class RegionParams:
     """Where the skills stand for each candidate kind (mirror the skill radii; metres)."""
 
     frontier_radius: float = 0.4
-    interact_radius: float = 1.0
-    interact_min_distance: float = 0.45
+    interact_radius: float = 1.4
+    interact_min_distance: float = 0.8
     revisit_radius: float = 0.75  # a frontier this close to an earlier explore target is skipped
 
 

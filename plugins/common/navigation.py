@@ -265,18 +265,27 @@ def footprint_axes(footprint: np.ndarray, frame: GridFrame) -> tuple[np.ndarray,
 
 
 def object_region(cost: CostMap, occupancy: np.ndarray, target_xy: tuple[float, float], radius: float,
-                  footprint: np.ndarray | None = None, min_distance: float = 0.0,
-                  facing_normal: np.ndarray | None = None, max_angle_deg: float = 90.0) -> np.ndarray:
-    """Where to stand to act on an object: :func:`goal_region`, optionally limited to a cone
-    of ``max_angle_deg`` around the object's normal (either side), e.g. in front of a door."""
-    region = goal_region(cost, occupancy, target_xy, radius, footprint, min_distance)
-    if facing_normal is not None and max_angle_deg < 90.0 and region.any():
-        cells = np.argwhere(region)
-        d = cost.frame.to_world(cells) - np.asarray(target_xy)
-        cosang = np.abs(d @ facing_normal) / np.maximum(np.linalg.norm(d, axis=1), 1e-9)
-        drop = cosang < math.cos(math.radians(max_angle_deg))
-        region[cells[drop, 0], cells[drop, 1]] = False
-    return region
+                  footprint: np.ndarray | None = None, min_distance: float = 0.0) -> np.ndarray:
+    """Where to stand to act on an object: :func:`goal_region` with its footprint see-through."""
+    return goal_region(cost, occupancy, target_xy, radius, footprint, min_distance)
+
+
+def restrict_to_cone(region: np.ndarray, frame: GridFrame, apex_xy: tuple[float, float], direction: np.ndarray,
+                     max_angle_deg: float, one_sided: bool = False) -> np.ndarray:
+    """The cells of ``region`` within ``max_angle_deg`` of ``direction`` seen from ``apex_xy``
+    (of either ``direction`` or its opposite unless ``one_sided``), e.g. in front of a door."""
+    out = region.copy()
+    cells = np.argwhere(region)
+    if len(cells) == 0:
+        return out
+    d = frame.to_world(cells) - np.asarray(apex_xy)
+    dot = d @ np.asarray(direction, dtype=float)
+    if not one_sided:
+        dot = np.abs(dot)
+    cosang = dot / np.maximum(np.linalg.norm(d, axis=1), 1e-9)
+    drop = cosang < math.cos(math.radians(max_angle_deg))
+    out[cells[drop, 0], cells[drop, 1]] = False
+    return out
 
 
 def point_region(cost: CostMap, point: tuple[float, float], radius: float) -> np.ndarray:

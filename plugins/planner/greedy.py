@@ -29,8 +29,8 @@ class GreedyConfig(StageConfig):
     impl: str = "greedy"
     revisit_radius: float = 0.75  # skip frontiers this close to an earlier explore target
     frontier_radius: float = 0.4
-    interact_radius: float = 1.0
-    interact_min_distance: float = 0.45
+    interact_radius: float = 1.4
+    interact_min_distance: float = 0.8
     unexplored_cost: float = 5.0
     inflation_radius: float = 0.3
     inflation_cost: float = 100.0

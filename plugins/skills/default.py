@@ -36,9 +36,10 @@ class DefaultSkillsConfig(StageConfig):
     look_around: bool = True  # reset(): turn a full circle to perceive the start
     navigate_radius: float = 1.5  # navigate ends within this distance of the object ...
     navigate_min_distance: float = 0.4  # ... and not closer than this
-    interact_radius: float = 1.0  # pre-grasp pose for open/close: within this distance ...
-    interact_min_distance: float = 0.45  # ... and not closer than this
+    interact_radius: float = 1.4  # pre-grasp pose for open/close: within this distance ...
+    interact_min_distance: float = 0.8  # ... and not closer, so a swinging front misses the base
     door_cone_deg: float = 50.0  # doors: stand within this angle of the door's normal
+    front_cone_deg: float = 60.0  # containers: stand within this angle of the side it was seen from
     door_step_through: float = 1.0  # after opening a door, drive this far past it
     frontier_radius: float = 0.4  # explore ends within this distance of the frontier point
     max_replans: int = 15  # re-plans per skill (path blocked in the map or a collision) before it gives up
@@ -90,7 +91,7 @@ class DefaultSkills:
         if obj is None:
             return "invalid_argument", f"no known object {action.object or action.target_id!r} to navigate to"
         ok, why = self._approach(obj.instance_id, obj.position[:2], self.cfg.navigate_radius,
-                                 self.cfg.navigate_min_distance, cone=None)
+                                 self.cfg.navigate_min_distance)
         return ("success", f"reached {obj.category}") if ok else ("failure", why)
 
     def _open(self, action: Action, sg: SceneGraph) -> tuple[str, str]:
@@ -118,7 +119,13 @@ class DefaultSkills:
             return "invalid_argument", f"the {category} is already closed"
         xy = obj.position[:2] if obj is not None else door.position  # type: ignore[union-attr]
         side_normal = self._door_normal(iid) if is_door and opening else None
-        ok, why = self._approach(iid, xy, self.cfg.interact_radius, self.cfg.interact_min_distance, cone=side_normal)
+        if is_door:
+            cone, cone_deg = side_normal, float(self.cfg.door_cone_deg)
+        else:  # a container's front faces the room it was seen from: stand on the viewpoint side
+            cone, cone_deg = self._viewpoint_direction(iid, xy), float(self.cfg.front_cone_deg)
+        min_d = float(self.cfg.interact_min_distance) if not is_door else float(self.cfg.navigate_min_distance)
+        ok, why = self._approach(iid, xy, self.cfg.interact_radius, min_d, cone=cone, cone_deg=cone_deg,
+                                 one_sided=not is_door)
         if not ok:
             return "failure", why
         motion = self.motion
@@ -136,7 +143,7 @@ class DefaultSkills:
             if not passed:
                 return "success", f"opened the door; did not step through ({why})"
             return "success", "opened the door and stepped through"
-        return "success", f"{verb}d the {category}"
+        return "success", f"{'opened' if opening else 'closed'} the {category}"
 
     def _explore(self, action: Action, sg: SceneGraph) -> tuple[str, str]:
         point = self._frontier_point(action, sg)
@@ -188,14 +195,27 @@ class DefaultSkills:
         axes = nav.footprint_axes(seen.footprint, state.frame)
         return None if axes is None else axes[1]
 
-    def _approach(self, iid: int, xy, radius: float, min_distance: float, cone) -> tuple[bool, str]:
-        """Drive into the region around an object, then face it."""
-        cone_deg = float(self.cfg.door_cone_deg) if cone is not None else 90.0
+    def _viewpoint_direction(self, iid: int, xy) -> np.ndarray | None:
+        seen = self.motion.mapper.state.objects.get(iid)  # type: ignore[union-attr]
+        if seen is None:
+            return None
+        d = np.asarray(seen.viewpoint, dtype=float) - np.asarray(xy[:2], dtype=float)
+        n = float(np.linalg.norm(d))
+        return d / n if n > 1e-6 else None
+
+    def _approach(self, iid: int, xy, radius: float, min_distance: float, cone=None, cone_deg: float = 90.0,
+                  one_sided: bool = False) -> tuple[bool, str]:
+        """Drive into the region around an object (optionally within a cone around a
+        direction; the whole region if the cone holds no free cell), then face it."""
 
         def region(state: MapState, cost: nav.CostMap) -> np.ndarray:
             seen = state.objects.get(iid)
             fp = seen.footprint if seen is not None else None
-            return nav.object_region(cost, state.occupancy, tuple(xy), radius, fp, min_distance, cone, cone_deg)
+            full = nav.object_region(cost, state.occupancy, tuple(xy), radius, fp, min_distance)
+            if cone is None or not full.any():
+                return full
+            narrow = nav.restrict_to_cone(full, state.frame, tuple(xy), cone, cone_deg, one_sided)
+            return narrow if narrow.any() else full
 
         ok, why = self._go(region, "the object", face=xy)
         return ok, why

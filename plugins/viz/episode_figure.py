@@ -63,6 +63,19 @@ def target_locations(ground_truth, map_state, accepted) -> np.ndarray:
     return np.asarray(pts, dtype=float).reshape(-1, 2)
 
 
+def _crop(ax, map_state, traj: np.ndarray, targets: np.ndarray, margin: float = 1.0) -> None:
+    """Zoom to what matters: the explored cells, the path and the targets."""
+    cells = np.argwhere(map_state.occupancy != 0)
+    pts = [map_state.frame.to_world(cells)] if len(cells) else []
+    pts += [p for p in (traj, targets) if len(p)]
+    if not pts:
+        return
+    allp = np.concatenate(pts)
+    lo, hi = allp.min(axis=0) - margin, allp.max(axis=0) + margin
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+
+
 def draw_episode(path: Path, episode, result, map_state, ground_truth, steps: list[Any]) -> Path:
     import matplotlib
 
@@ -104,6 +117,7 @@ def draw_episode(path: Path, episode, result, map_state, ground_truth, steps: li
     if not steps:  # steps were not recorded (e.g. figure drawn outside a run): use the record
         lines = [f"{n:>2}. {a['call']}  [{a['result']}]" for n, a in enumerate(result.actions, 1)]
 
+    _crop(ax, map_state, traj, targets)
     outcome = "SUCCESS" if result.success else "FAILURE"
     ax.set_title(f"{episode.episode_id}: {episode.instruction} in {episode.scene}: {outcome} "
                  f"({result.termination})", fontsize=10, color="#1a9850" if result.success else "#d73027")
