@@ -35,3 +35,7 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  callbacks:
+    # Every sweep (-m) ends with results.md, results.csv and efficiency_curve.png in its dir.
+    report:
+      _target_: momallm_pipeline.callbacks.ReportCallback

@@ -100,3 +100,30 @@ def store_schemas(registry) -> None:
                     f"{schema!r}, which is not a dataclass subclassing momallm_pipeline.config.StageConfig"
                 )
             cs.store(group=group, name=schema_name(impl.entry.name), node=schema)
+
+
+def check_keys(cfg, registry) -> None:
+    """Refuse keys that no schema declares.
+
+    Hydra's ``+key=value`` opens struct mode on purpose, so a typo such as
+    ``+planner.temprature=0`` would otherwise reach the run unnoticed.
+    """
+    from dataclasses import fields
+
+    from .errors import UserError
+
+    def unknown(node, schema, where):
+        allowed = {f.name for f in fields(schema)}
+        extra = sorted(set(node.keys()) - allowed)
+        if extra:
+            raise UserError(f"config {where} has unknown key(s) {', '.join(extra)}; "
+                            f"{schema.__name__} declares: {', '.join(sorted(allowed))}")
+
+    unknown(cfg, RootConfig, "root")
+    for name in ("task", "output", "metrics"):
+        unknown(cfg[name], {"task": TaskConfig, "output": OutputConfig, "metrics": MetricsConfig}[name], name)
+    for group, impls in registry.implementations.items():
+        node = cfg.get(group)
+        if node is None or node.get("impl") not in impls:
+            continue
+        unknown(node, impls[node.impl].entry.schema or StageConfig, group)

@@ -26,6 +26,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from . import metrics
+from .config import check_keys
 from .data import STOP, EpisodeResult, EpisodeSpec, MapState, SceneGraph, StepRecord
 from .hookspecs import STAGE_HOOKS, StageContext
 from .outputs import PLUGINS_FILE, SUMMARY_FILE, EpisodeLog, write_json_atomic
@@ -161,6 +162,10 @@ class EpisodeRunner:
                                 seconds=time.perf_counter() - started)
             history.append(record)
             new_state = mapper.state
+            if self.cfg.output.step_scene_graphs:
+                step_dir = self.run_dir / "scene_graphs"
+                step_dir.mkdir(exist_ok=True)
+                write_json_atomic(step_dir / f"{episode.episode_id}_{step:03d}.json", scene_graph.to_node_link())
             self.hooks.momallm_step_end(episode=episode, record=record, scene_graph=scene_graph,
                                         map_state=new_state, run_dir=self.run_dir)
             if action.name == "done":
@@ -238,6 +243,7 @@ def run(cfg: DictConfig, run_dir: Path, host: PluginHost) -> dict[str, Any]:
     """Run every unfinished episode of the task into ``run_dir`` and return the summary."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
+    check_keys(cfg, host)
     stages = StageSet(cfg, host, run_dir)
     write_json_atomic(run_dir / PLUGINS_FILE, {"stages": stages.describe(), "plugins": host.distinfo()})
     episode_log = EpisodeLog(run_dir)
@@ -272,6 +278,11 @@ def run(cfg: DictConfig, run_dir: Path, host: PluginHost) -> dict[str, Any]:
         summary = _summary(episode_log.records, budget, stages)
         summary["interrupted"] = interrupted
         write_json_atomic(run_dir / SUMMARY_FILE, summary)
+        if episode_log.records:
+            from .report import plot_records
+
+            plot_records(episode_log.records, run_dir / "efficiency_curve.png", budget,
+                         label=str(cfg.planner.impl))
         host.hook.momallm_run_end(config=cfg, run_dir=run_dir, summary=summary)
         for stage in stages.built().values():
             _call_optional(stage, "shutdown")

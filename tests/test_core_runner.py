@@ -10,6 +10,7 @@ from hydra.errors import ConfigCompositionException
 
 from fakeworld import LineWorldPlugin, overrides, write_conf
 from momallm_pipeline.config import store_schemas
+from momallm_pipeline.errors import UserError
 from momallm_pipeline.outputs import EPISODES_FILE, SUMMARY_FILE, read_records
 from momallm_pipeline.plugins import LoadedPlugin, PluginHost
 from momallm_pipeline.runner import run
@@ -56,6 +57,7 @@ def test_run_writes_records_and_summary(host, conf_root, tmp_path):
     plugins = json.loads((tmp_path / "run" / "plugins.json").read_text())
     assert plugins["stages"]["planner"] == {"impl": "test_line", "plugin": "test_line",
                                             "distribution": "tests", "version": "0"}
+    assert (tmp_path / "run" / "efficiency_curve.png").stat().st_size > 1000
     graph = json.loads((tmp_path / "run" / "scene_graph_line-0.json").read_text())
     assert {n["type"] for n in graph["nodes"]} >= {"room", "object", "robot"}
 
@@ -112,15 +114,19 @@ def test_sigterm_keeps_finished_episodes(host, conf_root, tmp_path):
     assert summary["interrupted"] is True and summary["episodes"] == 1
 
 
-def test_unknown_config_key_is_refused(host, conf_root):
-    with pytest.raises(ConfigCompositionException, match="bogus"):
+def test_unknown_config_key_is_refused(host, conf_root, tmp_path):
+    with pytest.raises(ConfigCompositionException, match="planner.bogus"):
         make_cfg(conf_root, "planner.bogus=1")
-    with pytest.raises(ConfigCompositionException, match="bogus"):
-        make_cfg(conf_root, "+simulator.bogus=1")
     with pytest.raises(ConfigCompositionException, match="rooms"):
         make_cfg(conf_root, "simulator.rooms=many")  # wrong type
     with pytest.raises(ConfigCompositionException, match="not_a_key"):
-        make_cfg(conf_root, "+not_a_key=3")
+        make_cfg(conf_root, "not_a_key=3")
+    # `+key=` opens struct mode in Hydra; the runner still refuses keys no schema declares.
+    with pytest.raises(UserError, match=r"config simulator has unknown key\(s\) bogus; LineWorldConfig declares"):
+        run(make_cfg(conf_root, "+simulator.bogus=1"), tmp_path / "a", host)
+    with pytest.raises(UserError, match=r"config root has unknown key\(s\) not_a_key"):
+        run(make_cfg(conf_root, "+not_a_key=3"), tmp_path / "b", host)
+    assert not (tmp_path / "a" / "episodes.jsonl").exists()
 
 
 def test_same_seed_same_episodes(host, conf_root, tmp_path):
@@ -137,3 +143,29 @@ def test_same_seed_same_episodes(host, conf_root, tmp_path):
 def read_records_for_seed(host, conf_root, tmp_path, seed):
     run(make_cfg(conf_root, "simulator.episodes=2", f"seed={seed}"), tmp_path / f"s{seed}", host)
     return read_records(tmp_path / f"s{seed}" / EPISODES_FILE)
+
+
+def test_per_step_scene_graphs_are_optional(host, conf_root, tmp_path):
+    run(make_cfg(conf_root, "simulator.episodes=1", "output.step_scene_graphs=true"), tmp_path / "run", host)
+    steps = sorted(p.name for p in (tmp_path / "run" / "scene_graphs").iterdir())
+    assert steps == ["line-0_000.json", "line-0_001.json"]
+    run(make_cfg(conf_root, "simulator.episodes=1"), tmp_path / "quiet", host)
+    assert not (tmp_path / "quiet" / "scene_graphs").exists()
+
+
+def test_progress_is_live_only_on_a_terminal(capsys):
+    from types import SimpleNamespace
+
+    from momallm_pipeline.progress import RunProgress
+
+    assert RunProgress.from_config("auto").live is False  # pytest captures: not a terminal
+    assert RunProgress.from_config("off").live is False
+    with pytest.raises(ValueError, match="output.progress must be auto, on or off"):
+        RunProgress.from_config("loud")
+    with RunProgress.from_config("on") as progress:
+        progress.start(total=2, done=0)
+        progress.step("e0", 1, "explore(hall-1)")
+        progress.episode_done(SimpleNamespace(episode_id="e0", success=True, termination="target_seen",
+                                              high_level_steps=1, low_level_steps=40, distance_traveled=4.0))
+    err = capsys.readouterr()
+    assert "episode e0 (1/2): success" in err.out + err.err
