@@ -1,0 +1,14 @@
+# Fuzzy search: a free-form request ("Find me something for breakfast.") instead of a
+# category. Each query lists, as data, the categories that satisfy it; an episode succeeds
+# when done() is called after one of them was seen. Needs an LLM planner (planner=moma_llm).
+defaults:
+  - task_schema
+  - _self_
+kind: fuzzy
+fuzzy_queries: ${momallm_data:planner/data/fuzzy_queries.json}  # JSON list of {query, accepted: [category, ...]}
+scene_set: procedural
+scenes: [apartment_0]
+split: test
+episodes_per_scene: 2
+max_high_level_steps: 50
+max_low_level_steps: 10000
