@@ -13,5 +13,7 @@ min_room_length: 1.2
 object_assignment: viewpoint
 # metres; room nodes within this distance of an object are its candidates
 candidate_radius: 2.5
+# weight of the candidate-object distance in the viewpoint cost (1.0 = the paper's plain sum)
+object_distance_weight: 1.5
 # cells; smaller frontier clusters are ignored when the map state has none of its own
 frontier_min_size: 4

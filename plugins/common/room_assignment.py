@@ -3,7 +3,12 @@
 The viewpoint rule (METHOD.md "Rooms"): candidates are room nodes within ``radius`` of
 the object; the cost of a candidate is the graph path from the node nearest the object's
 viewpoint to the candidate, plus the straight distances object-candidate and
-viewpoint-node. The object joins the room of the cheapest candidate. An object seen
+viewpoint-node. The object joins the room of the cheapest candidate. The object-candidate
+distance is weighted by ``object_weight``: with the paper's plain sum (1.0) every
+candidate on the straight line from the viewpoint to the object costs the same, so an
+object seen through a doorway ties between the nodes on both sides of it; a weight a
+little above 1 breaks the tie towards the candidate nearest the object, among those the
+graph reaches without a detour. An object seen
 through a doorway still lands on the far side (the path runs through the door), while an
 object against a wall cannot be pulled into the room behind it, whose nodes are close in
 a straight line but far along the graph. All sources are searched in one multi-source
@@ -32,7 +37,7 @@ def assign_nearest(points: np.ndarray, node_pos: np.ndarray, node_room: np.ndarr
 
 
 def assign_by_viewpoint(points: np.ndarray, viewpoints: np.ndarray, node_pos: np.ndarray,
-                        node_room: np.ndarray, graph, radius: float
+                        node_room: np.ndarray, graph, radius: float, object_weight: float = 1.5
                         ) -> tuple[np.ndarray, np.ndarray]:
     """Room (and node) of each object by viewpoint path cost.
 
@@ -53,7 +58,7 @@ def assign_by_viewpoint(points: np.ndarray, viewpoints: np.ndarray, node_pos: np
     sources, src_of = np.unique(view_node, return_inverse=True)
     path = csgraph.dijkstra(graph, directed=False, indices=sources)[:, in_room]  # (u, r)
     to_obj = _pairwise(points, node_pos[in_room])  # (k, r)
-    cost = path[src_of] + to_obj + view_gap[:, None]
+    cost = path[src_of] + object_weight * to_obj + view_gap[:, None]
     near = np.where(to_obj <= radius, cost, np.inf)
     use = np.where(np.isfinite(near).any(axis=1)[:, None], near, cost)
     pick = np.argmin(use, axis=1)

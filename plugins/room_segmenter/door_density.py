@@ -46,6 +46,9 @@ class DoorDensityConfig(StageConfig):
     ``min_room_length``: metres of graph edges a component needs to count as a room.
     ``object_assignment``: ``viewpoint`` (path cost from the viewpoint) or ``nearest``.
     ``candidate_radius``: metres; room nodes this close to an object are its candidates.
+    ``object_distance_weight``: dimensionless weight of the candidate-object distance in
+    the viewpoint cost (1.0 is the paper's plain sum, which ties all candidates on the
+    line of sight; see ``common.room_assignment``).
     ``frontier_min_size``: cells; smaller frontier clusters are ignored (used only when the
     map state carries no frontiers of its own)."""
 
@@ -55,6 +58,7 @@ class DoorDensityConfig(StageConfig):
     min_room_length: float = 1.2
     object_assignment: str = "viewpoint"
     candidate_radius: float = 2.5
+    object_distance_weight: float = 1.5
     frontier_min_size: int = 4
 
 
@@ -155,13 +159,15 @@ class DoorDensitySegmenter:
         self.min_room_length = float(config.min_room_length)
         self.assignment = str(config.object_assignment)
         self.radius = float(config.candidate_radius)
+        self.object_weight = float(config.object_distance_weight)
         self.frontier_min_size = int(config.frontier_min_size)
         if self.assignment not in ASSIGNMENT_METHODS:
             raise ValueError(f"room_segmenter.object_assignment: must be one of "
                              f"{'|'.join(ASSIGNMENT_METHODS)}, got {self.assignment!r}")
-        for name in ("sigma", "threshold", "radius"):
+        for name in ("sigma", "threshold", "radius", "object_weight"):
             if getattr(self, name) <= 0:
-                key = {"sigma": "door_sigma", "threshold": "cut_threshold", "radius": "candidate_radius"}[name]
+                key = {"sigma": "door_sigma", "threshold": "cut_threshold", "radius": "candidate_radius",
+                       "object_weight": "object_distance_weight"}[name]
                 raise ValueError(f"room_segmenter.{key}: must be > 0, got {getattr(self, name)}")
         self.timings: dict[str, float] = {}
 
@@ -194,7 +200,8 @@ class DoorDensitySegmenter:
         pts = np.array([o.position[:2] for o in everything], dtype=float).reshape(-1, 2)
         if self.assignment == "viewpoint":
             vps = np.array([o.viewpoint for o in everything], dtype=float).reshape(-1, 2)
-            room_of, _ = assign_by_viewpoint(pts, vps, ga.pos, node_room, ga.csr(), self.radius)
+            room_of, _ = assign_by_viewpoint(pts, vps, ga.pos, node_room, ga.csr(), self.radius,
+                                             self.object_weight)
         else:
             room_of, _ = assign_nearest(pts, ga.pos, node_room)
         room_by_id = {o.instance_id: (int(r) if r >= 0 else None) for o, r in zip(everything, room_of)}
