@@ -160,7 +160,7 @@ class RoomFurnisher:
         for it in self.items + ([extra] if extra is not None else []):
             free[g.window(it.footprint())] = False
         mask = lc.reachable_mask(free, g.res, self.seeds, radius=lc.ROBOT_RADIUS + lc.CLEARANCE + lc.GEN_MARGIN)
-        if self.seeds and not mask.any():
+        if self.seeds and not mask.any():  # a door blocked, or doors cut off from each other
             return False
         all_zones = self.zones + ([extra_zones] if extra_zones else [])
         return all(any(lc.zone_hit(g, mask, z) for z in zs) for zs in all_zones)
@@ -270,11 +270,12 @@ def furnish_room(room: RoomBox, doors: list, wants: list[Want], rng: np.random.G
                  on_fail: str = "drop") -> tuple[list[FurnitureItem], list[Want]]:
     """Place ``wants`` in ``room``; returns the items and the wants that did not fit.
     Greedy placement can paint itself into a corner, so a room whose required items did
-    not all fit is furnished again from scratch (up to ATTEMPTS times, same generator).
+    not all fit is furnished again from scratch (up to ATTEMPTS times, same generator;
+    a quarter of that when misfits are simply dropped).
     With ``on_fail == "error"`` a required item that still does not fit raises
     PlacementError."""
     best = None
-    for _ in range(ATTEMPTS):
+    for _ in range(ATTEMPTS if on_fail == "error" else ATTEMPTS // 4):
         items, failed = _furnish_once(room, doors, wants, rng, first_id)
         missing = [w for w in failed if w.required]
         if best is None or (len(missing), len(failed)) < best[0]:

@@ -22,6 +22,13 @@ Conventions the backend relies on (beyond LAYOUT_CONTRACT.md):
   :meth:`FurnitureItem.compartments` gives each compartment's interior box in the local
   frame; objects "inside" lie within one (``PlacedObject.part`` says which).
 * Objects "on" rest on the top surface: ``position[2] - size[2] / 2 == item height``.
+  ``PlacedObject.size`` is the object's own (x, y, z) extent; ``PlacedObject.yaw`` turns
+  it about z (it is the container's yaw, or that plus pi/2).
+* Ids are unique across the whole layout: doors 1..D, then furniture, then objects.
+  Room ids are the indices of the spec's rooms. ``Layout.seed`` records the seed
+  passed to ``build_layout`` (default: the spec's ``seed``, else 0).
+* Walls are centre-line segments that run t/2 past interior corners so corners close;
+  door leaves are as tall as the walls (no lintel).
 
 Optional fields added to the contract (compatible defaults): ``DoorSlot.height`` (2.4 m = wall height),
 ``DoorSlot.thickness`` (0.04 m, the leaf), ``PlacedObject.part`` (0: which compartment /

@@ -98,12 +98,16 @@ class Grid:
 
 def reachable_mask(free: np.ndarray, res: float, seeds: list[tuple[int, int]],
                    radius: float = ROBOT_RADIUS + CLEARANCE) -> np.ndarray:
-    """Cells a robot centre can reach from any seed (eroded free space, connected)."""
+    """Cells a robot centre can reach from the seeds (eroded free space, connected).
+    All-False unless every seed is free and all seeds lie in one component, so a room
+    whose furniture cuts one door off from another fails the check."""
     padded = np.pad(free, 1, constant_values=False)
     ok = ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * res > radius
     labels, _ = ndimage.label(ok)
-    ids = {labels[s] for s in seeds if 0 <= s[0] < free.shape[0] and 0 <= s[1] < free.shape[1] and labels[s] > 0}
-    return np.isin(labels, list(ids)) if ids else np.zeros_like(ok)
+    ids = {int(labels[s]) if 0 <= s[0] < free.shape[0] and 0 <= s[1] < free.shape[1] else 0 for s in seeds}
+    if len(ids) != 1 or 0 in ids:
+        return np.zeros_like(ok)
+    return labels == ids.pop()
 
 
 def zone_hit(grid: Grid, mask: np.ndarray, zone: Rect) -> bool:
