@@ -3,9 +3,11 @@
 Obstacles are every cell that is not free: occupied cells and unexplored cells, so the
 border between explored and unexplored space repels the diagram like a wall. They are
 inflated by a few cells so the diagram keeps clear of walls and does not squeeze through
-gaps the robot cannot use. The skeleton is a topology-preserving thinning of what is left
-(skimage's ``skeletonize``): on these maps it is the medial axis without the corner
-branches a distance-transform ridge grows into every room corner.
+gaps the robot cannot use. The skeleton is the medial axis of what is left, the ridges
+of its distance transform (``common.medial_axis``): the GVD of the inflated obstacles,
+with a branch into every room corner. ``method="thin"`` takes a topological thinning
+instead (skimage's ``skeletonize``): faster and with fewer branches, but open room
+interiors get no nodes.
 """
 
 from __future__ import annotations
@@ -56,7 +58,9 @@ def free_space_skeleton(occupancy: np.ndarray, inflation_cells: int,
     ``inflation_cells``. ``method``: ``thin`` (topological thinning) or ``medial_axis``
     (ridges of the distance transform, with a branch into every convex corner).
     None when nothing traversable is left."""
-    from skimage.morphology import medial_axis, skeletonize
+    from skimage.morphology import skeletonize
+
+    from .medial_axis import medial_axis
 
     box = explored_bbox(occupancy, margin=inflation_cells + 2)
     if box is None:
@@ -71,11 +75,12 @@ def free_space_skeleton(occupancy: np.ndarray, inflation_cells: int,
     traversable = ~blocked
     if not traversable.any():
         return None
-    clearance = ndimage.distance_transform_edt(traversable).astype(np.float32) + float(inflation_cells)
+    distance = ndimage.distance_transform_edt(traversable)
+    clearance = distance.astype(np.float32) + float(inflation_cells)
     if method == "thin":
         skeleton = skeletonize(traversable)
     elif method == "medial_axis":
-        skeleton = medial_axis(traversable, rng=0)
+        skeleton = medial_axis(traversable, distance)
     else:
         raise ValueError(f"skeleton method must be 'thin' or 'medial_axis', got {method!r}")
     return FreeSpaceSkeleton(skeleton=skeleton, traversable=traversable, clearance=clearance,

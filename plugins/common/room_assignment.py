@@ -22,7 +22,9 @@ from scipy.sparse import csgraph
 
 
 def _pairwise(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1))
+    from scipy.spatial.distance import cdist
+
+    return cdist(a, b)
 
 
 def assign_nearest(points: np.ndarray, node_pos: np.ndarray, node_room: np.ndarray
@@ -56,13 +58,31 @@ def assign_by_viewpoint(points: np.ndarray, viewpoints: np.ndarray, node_pos: np
     view_node = np.argmin(view_d, axis=1)
     view_gap = view_d[np.arange(k), view_node]
     sources, src_of = np.unique(view_node, return_inverse=True)
-    path = csgraph.dijkstra(graph, directed=False, indices=sources)[:, in_room]  # (u, r)
     to_obj = _pairwise(points, node_pos[in_room])  # (k, r)
-    cost = path[src_of] + object_weight * to_obj + view_gap[:, None]
-    near = np.where(to_obj <= radius, cost, np.inf)
-    use = np.where(np.isfinite(near).any(axis=1)[:, None], near, cost)
-    pick = np.argmin(use, axis=1)
-    unreachable = ~np.isfinite(use[np.arange(k), pick])
+    # Bounded search, exact: a candidate beyond the search limit L costs more than L, so
+    # an object whose best candidate found costs at most L is settled. L is about the
+    # cost of a candidate next to the object reached in a straight line; the few objects
+    # it does not settle are searched again without a limit. This keeps the cost linear
+    # in the number of objects instead of objects x graph size.
+    limit = float(np.max(np.linalg.norm(viewpoints - points, axis=1)) + object_weight * radius + 1.0)
+    # Candidates: room nodes within the radius; an object with none takes every room node.
+    allowed = to_obj <= radius
+    allowed[~allowed.any(axis=1)] = True
+    penalty = np.where(allowed, object_weight * to_obj, np.inf)
+
+    def best(path_rows: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        cost = path_rows + penalty[rows]
+        pick = np.argmin(cost, axis=1)
+        return pick, cost[np.arange(len(rows)), pick]
+
+    path = csgraph.dijkstra(graph, directed=False, indices=sources, limit=limit)[:, in_room]  # (u, r)
+    pick, value = best(path[src_of], np.arange(k))
+    redo = np.flatnonzero(~(value <= limit))
+    if len(redo):
+        again, again_of = np.unique(src_of[redo], return_inverse=True)
+        full = csgraph.dijkstra(graph, directed=False, indices=sources[again])[:, in_room]
+        pick[redo], value[redo] = best(full[again_of], redo)
+    unreachable = ~np.isfinite(value)
     pick[unreachable] = np.argmin(to_obj[unreachable], axis=1)
     node = in_room[pick]
     return node_room[node], node

@@ -70,13 +70,35 @@ def largest_component(skel: np.ndarray) -> np.ndarray:
 
 @dataclass
 class _Decomposition:
+    """Key nodes (junction clusters and dead ends) and the chains between them, as arrays.
+
+    Chain ``c`` runs from key ``chain_a[c]`` to ``chain_b[c]`` over the pixels
+    ``members[start[c]:start[c + 1]]`` (ordered), at arc lengths ``member_s`` from key a;
+    ``total[c]`` is its length key to key. ``link_*`` are key-key links with no pixels
+    between them. Lengths are in cells."""
+
     pix: np.ndarray
     key_of_pixel: np.ndarray  # key-node id per pixel, -1 for chain pixels
     key_rep: np.ndarray  # (k,) representative pixel index of each key node
     key_is_end: np.ndarray  # (k,) bool, key node is a dead end
-    chains: list[tuple[int, int, np.ndarray, np.ndarray, float]]
-    # per chain: (key a, key b, pixel indices ordered a->b, arc length at each, total length)
-    key_links: list[tuple[int, int, float]]  # key-key links without chain pixels
+    chain_a: np.ndarray
+    chain_b: np.ndarray
+    total: np.ndarray
+    start: np.ndarray  # (nc + 1,)
+    members: np.ndarray  # pixel indices, chain after chain
+    member_s: np.ndarray
+    link_a: np.ndarray
+    link_b: np.ndarray
+    link_w: np.ndarray
+
+    @property
+    def member_chain(self) -> np.ndarray:
+        return np.repeat(np.arange(len(self.total)), np.diff(self.start))
+
+    def key_degree(self) -> np.ndarray:
+        k = len(self.key_rep)
+        return (np.bincount(self.chain_a, minlength=k) + np.bincount(self.chain_b, minlength=k)
+                + np.bincount(self.link_a, minlength=k) + np.bincount(self.link_b, minlength=k))
 
 
 def _decompose(skel: np.ndarray, anchors: np.ndarray | None = None) -> _Decomposition:
@@ -96,71 +118,72 @@ def _decompose(skel: np.ndarray, anchors: np.ndarray | None = None) -> _Decompos
     # Number key nodes by their first pixel in raster order, for stable ids.
     first = np.full(nkey, n, dtype=np.int64)
     np.minimum.at(first, klab, key_idx)
-    order = np.argsort(first)
     rank = np.empty(nkey, dtype=np.int64)
-    rank[order] = np.arange(nkey)
+    rank[np.argsort(first)] = np.arange(nkey)
     key_of_pixel[key_idx] = rank[klab]
-    # Representative pixel: the member nearest the cluster mean.
-    members = key_of_pixel[key_idx]
-    counts = np.bincount(members, minlength=nkey).astype(float)
-    mean = np.stack([np.bincount(members, pix[key_idx, d], nkey) for d in (0, 1)], 1) / counts[:, None]
-    dist = np.linalg.norm(pix[key_idx] - mean[members], axis=1)
-    by = np.lexsort((key_idx, dist, members))  # per node: nearest to the mean, then raster
-    first_of = np.r_[True, members[by][1:] != members[by][:-1]]
+    # Representative pixel: the member nearest the cluster mean (then raster order).
+    members_k = key_of_pixel[key_idx]
+    counts = np.bincount(members_k, minlength=nkey).astype(float)
+    mean = np.stack([np.bincount(members_k, pix[key_idx, d], nkey) for d in (0, 1)], 1) / counts[:, None]
+    dist = np.linalg.norm(pix[key_idx] - mean[members_k], axis=1)
+    by = np.lexsort((key_idx, dist, members_k))
+    first_of = np.r_[True, members_k[by][1:] != members_k[by][:-1]]
     rep = np.empty(nkey, dtype=np.int64)
-    rep[members[by][first_of]] = key_idx[by][first_of]
+    rep[members_k[by][first_of]] = key_idx[by][first_of]
     key_is_end = np.zeros(nkey, dtype=bool)
     key_is_end[key_of_pixel[key_idx[deg[key_idx] <= 1]]] = True
 
     coo = g.tocoo()
     u, v, w = coo.row, coo.col, coo.data
-    # Key-key links between different key nodes (u < v to count each once).
     kk = is_key[u] & is_key[v] & (u < v)
-    ka, kb = key_of_pixel[u[kk]], key_of_pixel[v[kk]]
+    ka, kb, kw = key_of_pixel[u[kk]], key_of_pixel[v[kk]], w[kk]
     diff = ka != kb
-    key_links = [(int(a), int(b), float(x)) for a, b, x in zip(ka[diff], kb[diff], w[kk][diff])]
+    link_a, link_b, link_w = ka[diff], kb[diff], kw[diff]
 
+    empty_i, empty_f = np.zeros(0, dtype=np.int64), np.zeros(0)
     chain_idx = np.flatnonzero(~is_key)
-    chains: list[tuple[int, int, np.ndarray, np.ndarray, float]] = []
-    if len(chain_idx):
-        csub = g[chain_idx][:, chain_idx].tocsr()
-        nchain, clab = csgraph.connected_components(csub, directed=False)
-        cdeg = np.diff(csub.indptr)
-        # Each chain is a path: start it from its lowest-index end pixel.
-        ends = np.flatnonzero(cdeg <= 1)
-        start = np.full(nchain, len(chain_idx), dtype=np.int64)
-        np.minimum.at(start, clab[ends], ends)
-        loops = np.flatnonzero(start == len(chain_idx))
-        if len(loops):
-            # A closed loop of degree-2 pixels (a ring with no junction): anchor each at
-            # its first pixel as a key node and decompose again.
-            first_px = np.full(nchain, len(chain_idx), dtype=np.int64)
-            np.minimum.at(first_px, clab, np.arange(len(chain_idx)))
-            extra = chain_idx[first_px[loops]]
-            anchors = extra if anchors is None else np.r_[anchors, extra]
-            return _decompose(skel, anchors)
-        arc = csgraph.dijkstra(csub, directed=False, indices=start, min_only=True)
-        # Chain -> key links: exactly two per chain (one per end; a single-pixel chain
-        # has both at the same pixel).
-        ck = ~is_key[u] & is_key[v]
-        cu = np.searchsorted(chain_idx, u[ck])
-        ck_chain, ck_key, ck_w, ck_arc = clab[cu], key_of_pixel[v[ck]], w[ck], arc[cu]
-        by_chain = np.argsort(ck_chain, kind="stable")
-        link_start = np.searchsorted(ck_chain[by_chain], np.arange(nchain + 1))
-        pix_order = np.lexsort((arc, clab))
-        pix_start = np.searchsorted(clab[pix_order], np.arange(nchain + 1))
-        for c in range(nchain):
-            links = by_chain[link_start[c]:link_start[c + 1]]
-            members = pix_order[pix_start[c]:pix_start[c + 1]]
-            if len(links) != 2:
-                continue  # cannot happen on a thinned skeleton; skip rather than guess
-            lo, hi = links[np.argsort(ck_arc[links], kind="stable")]
-            if ck_arc[lo] == ck_arc[hi] and len(members) > 1:
-                continue
-            s = arc[members] + ck_w[lo]
-            total = float(arc[members[-1]] + ck_w[lo] + ck_w[hi])
-            chains.append((int(ck_key[lo]), int(ck_key[hi]), chain_idx[members], s, total))
-    return _Decomposition(pix, key_of_pixel, rep, key_is_end, chains, key_links)
+    if len(chain_idx) == 0:
+        return _Decomposition(pix, key_of_pixel, rep, key_is_end, empty_i, empty_i, empty_f,
+                              np.zeros(1, dtype=np.int64), empty_i, empty_f, link_a, link_b, link_w)
+    csub = g[chain_idx][:, chain_idx].tocsr()
+    nchain, clab = csgraph.connected_components(csub, directed=False)
+    cdeg = np.diff(csub.indptr)
+    # Each chain is a path: start it from its lowest-index end pixel.
+    ends = np.flatnonzero(cdeg <= 1)
+    start_px = np.full(nchain, len(chain_idx), dtype=np.int64)
+    np.minimum.at(start_px, clab[ends], ends)
+    loops = np.flatnonzero(start_px == len(chain_idx))
+    if len(loops):
+        # A closed loop of degree-2 pixels (a ring with no junction): anchor each at its
+        # first pixel as a key node and decompose again.
+        first_px = np.full(nchain, len(chain_idx), dtype=np.int64)
+        np.minimum.at(first_px, clab, np.arange(len(chain_idx)))
+        extra = chain_idx[first_px[loops]]
+        return _decompose(skel, extra if anchors is None else np.r_[anchors, extra])
+    arc = csgraph.dijkstra(csub, directed=False, indices=start_px, min_only=True)
+    # Chain -> key links: exactly two per chain (one per end; a single-pixel chain has both
+    # at the same pixel). Order them by arc length: the first is key a.
+    ck = ~is_key[u] & is_key[v]
+    cu = np.searchsorted(chain_idx, u[ck])
+    ck_chain, ck_key, ck_w, ck_arc = clab[cu], key_of_pixel[v[ck]], w[ck], arc[cu]
+    ls = np.lexsort((ck_arc, ck_chain))
+    ck_chain, ck_key, ck_w = ck_chain[ls], ck_key[ls], ck_w[ls]
+    nlinks = np.bincount(ck_chain, minlength=nchain)
+    valid = nlinks == 2  # anything else cannot happen on a thinned skeleton; skip, not guess
+    lo = np.searchsorted(ck_chain, np.arange(nchain))
+    vc = np.flatnonzero(valid)
+    chain_a, w_lo = ck_key[lo[vc]], ck_w[lo[vc]]
+    chain_b, w_hi = ck_key[lo[vc] + 1], ck_w[lo[vc] + 1]
+    order = np.lexsort((arc, clab))
+    order = order[valid[clab[order]]]
+    new_id = np.cumsum(valid) - 1
+    mchain = new_id[clab[order]]
+    sizes = np.bincount(mchain, minlength=len(vc))
+    start = np.r_[0, np.cumsum(sizes)].astype(np.int64)
+    member_s = arc[order] + w_lo[mchain]
+    total = arc[order[start[1:] - 1]] + w_lo + w_hi
+    return _Decomposition(pix, key_of_pixel, rep, key_is_end, chain_a, chain_b, total, start,
+                          chain_idx[order], member_s, link_a, link_b, link_w)
 
 
 def prune_spurs(skel: np.ndarray, min_length: float, rounds: int = 3) -> np.ndarray:
@@ -172,72 +195,84 @@ def prune_spurs(skel: np.ndarray, min_length: float, rounds: int = 3) -> np.ndar
         dec = _decompose(skel)
         if len(dec.pix) == 0:
             break
-        degree = np.bincount([a for a, b, *_ in dec.chains] + [b for a, b, *_ in dec.chains]
-                             + [a for a, b, _ in dec.key_links] + [b for a, b, _ in dec.key_links],
-                             minlength=len(dec.key_rep))
-        drop: list[np.ndarray] = []
-        for a, b, members, _, total in dec.chains:
-            for end, other in ((a, b), (b, a)):
-                if dec.key_is_end[end] and not dec.key_is_end[other] and degree[other] >= 3 \
-                        and total < min_length:
-                    drop.append(members)
-                    drop.append(np.flatnonzero(dec.key_of_pixel == end))
-        for a, b, length in dec.key_links:
-            for end, other in ((a, b), (b, a)):
-                if dec.key_is_end[end] and not dec.key_is_end[other] and degree[other] >= 3:
-                    drop.append(np.flatnonzero(dec.key_of_pixel == end))
-        if not drop:
+        deg = dec.key_degree()
+        end, jn = dec.key_is_end, deg >= 3
+        spur_a = end[dec.chain_a] & ~end[dec.chain_b] & jn[dec.chain_b] & (dec.total < min_length)
+        spur_b = end[dec.chain_b] & ~end[dec.chain_a] & jn[dec.chain_a] & (dec.total < min_length)
+        link_a = end[dec.link_a] & ~end[dec.link_b] & jn[dec.link_b]
+        link_b = end[dec.link_b] & ~end[dec.link_a] & jn[dec.link_a]
+        drop_keys = np.unique(np.r_[dec.chain_a[spur_a], dec.chain_b[spur_b], dec.link_a[link_a], dec.link_b[link_b]])
+        drop_chain = spur_a | spur_b
+        if not len(drop_keys) and not drop_chain.any():
             break
-        gone = dec.pix[np.unique(np.concatenate(drop))]
-        skel[gone[:, 0], gone[:, 1]] = False
+        gone = np.zeros(len(dec.pix), dtype=bool)
+        gone[dec.members[drop_chain[dec.member_chain]]] = True
+        gone[np.isin(dec.key_of_pixel, drop_keys)] = True
+        px = dec.pix[gone]
+        skel[px[:, 0], px[:, 1]] = False
     return skel
 
 
 def sparsify(skel: np.ndarray, spacing: float) -> SparseGraph:
     """Junctions and dead ends joined by their chains, each chain resampled every
     ~``spacing`` cells of arc length. A chain that would duplicate an existing edge (two
-    routes around an obstacle between the same junctions) keeps a midpoint node, so the
-    loop survives in a simple graph."""
+    routes around an obstacle between the same junctions) keeps a midpoint node, and a
+    loop from a junction back to itself keeps two, so loops survive in a simple graph."""
     dec = _decompose(skel)
-    nkey = len(dec.key_rep)
-    pixels: list[np.ndarray] = [dec.pix[dec.key_rep]] if nkey else []
-    n_nodes = nkey
-    edges: dict[tuple[int, int], float] = {}
-
-    def add(a: int, b: int, length: float) -> None:
-        if a == b:
-            return
-        k = (a, b) if a < b else (b, a)
-        if k not in edges or length < edges[k]:
-            edges[k] = length
-
-    for a, b, length in dec.key_links:
-        add(a, b, length)
-    for a, b, members, s, total in dec.chains:
-        nseg = max(1, int(round(total / spacing)))
-        if nseg == 1 and (a == b or ((min(a, b), max(a, b)) in edges)):
-            nseg = 3 if a == b else 2  # keep loops and parallel routes as distinct paths
-            if len(members) < nseg - 1:
-                continue
-        targets = np.arange(1, nseg) * (total / nseg)
-        pick = np.clip(np.searchsorted(s, targets), 0, len(members) - 1)
-        # searchsorted gives the first pixel at or past the target; step back if nearer.
-        back = np.clip(pick - 1, 0, len(members) - 1)
-        pick = np.where(np.abs(s[back] - targets) < np.abs(s[pick] - targets), back, pick)
-        pick = np.unique(pick)
-        chain_nodes = [a]
-        chain_s = [0.0]
-        if len(pick):
-            pixels.append(dec.pix[members[pick]])
-            chain_nodes += list(range(n_nodes, n_nodes + len(pick)))
-            chain_s += list(s[pick])
-            n_nodes += len(pick)
-        chain_nodes.append(b)
-        chain_s.append(total)
-        for k in range(len(chain_nodes) - 1):
-            add(chain_nodes[k], chain_nodes[k + 1], chain_s[k + 1] - chain_s[k])
-    if not pixels:
+    nkey, nc = len(dec.key_rep), len(dec.total)
+    if nkey == 0:
         return SparseGraph(np.zeros((0, 2), dtype=int), np.zeros((0, 2), dtype=int), np.zeros(0))
-    e = np.array(sorted(edges), dtype=int).reshape(-1, 2)
-    lengths = np.array([edges[tuple(k)] for k in e.tolist()], dtype=float)
-    return SparseGraph(np.concatenate(pixels).astype(int), e, lengths)
+    a, b, total = dec.chain_a, dec.chain_b, dec.total
+    nseg = np.maximum(1, np.round(total / spacing)).astype(np.int64)
+    lo_k, hi_k = np.minimum(a, b), np.maximum(a, b)
+    code = lo_k * nkey + hi_k
+    link_codes = np.minimum(dec.link_a, dec.link_b) * nkey + np.maximum(dec.link_a, dec.link_b)
+    direct = nseg == 1
+    nseg[direct & (a == b)] = 3
+    # Direct chains repeating a key link or an earlier direct chain's pair get a midpoint.
+    single = np.flatnonzero(direct & (a != b))
+    _, first_seen = np.unique(code[single], return_index=True)
+    repeat = np.ones(len(single), dtype=bool)
+    repeat[first_seen] = False
+    repeat |= np.isin(code[single], link_codes)
+    nseg[single[repeat]] = 2
+
+    # Resampling targets for all chains at once, searched in one sorted array of
+    # (chain, arc length) keys.
+    ntarget = nseg - 1
+    cid = np.repeat(np.arange(nc), ntarget)
+    j = np.arange(len(cid)) - np.repeat(np.cumsum(ntarget) - ntarget, ntarget) + 1
+    target = j * total[cid] / nseg[cid]
+    big = float(total.max() + 1.0) if nc else 1.0
+    mchain = dec.member_chain
+    keys = mchain * big + dec.member_s
+    pick = np.searchsorted(keys, cid * big + target)
+    first_m, last_m = dec.start[cid], dec.start[cid + 1] - 1
+    ok = last_m >= first_m
+    pick, back = np.clip(pick, first_m, last_m), np.clip(pick - 1, first_m, last_m)
+    nearer = np.abs(dec.member_s[back] - target) < np.abs(dec.member_s[pick] - target)
+    pick = np.unique(np.where(nearer, back, pick)[ok])  # sorted: chain, then arc length
+    pick_chain = mchain[pick]
+    sample_id = nkey + np.arange(len(pick))
+    pick_s = dec.member_s[pick]
+
+    us, vs, ws = [dec.link_a, a], [dec.link_b, b], [dec.link_w, total]
+    has = np.zeros(nc, dtype=bool)
+    has[pick_chain] = True
+    keep_direct = ~has
+    us[1], vs[1], ws[1] = a[keep_direct], b[keep_direct], total[keep_direct]
+    if len(pick):
+        first = np.r_[True, pick_chain[1:] != pick_chain[:-1]]
+        last = np.r_[pick_chain[1:] != pick_chain[:-1], True]
+        us += [a[pick_chain[first]], sample_id[:-1][~last[:-1]], sample_id[last]]
+        vs += [sample_id[first], sample_id[1:][~last[:-1]], b[pick_chain[last]]]
+        ws += [pick_s[first], np.diff(pick_s)[~last[:-1]], total[pick_chain[last]] - pick_s[last]]
+    u, v, w = np.concatenate(us), np.concatenate(vs), np.concatenate(ws)
+    u, v = np.minimum(u, v), np.maximum(u, v)
+    keep = u != v
+    u, v, w = u[keep], v[keep], w[keep]
+    order = np.lexsort((w, v, u))  # per pair, shortest first
+    u, v, w = u[order], v[order], w[order]
+    first_pair = np.r_[True, (u[1:] != u[:-1]) | (v[1:] != v[:-1])]
+    pixels = np.concatenate([dec.pix[dec.key_rep], dec.pix[dec.members[pick]]]).astype(int)
+    return SparseGraph(pixels, np.stack([u[first_pair], v[first_pair]], 1).astype(int), w[first_pair])
