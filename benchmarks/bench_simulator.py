@@ -54,6 +54,27 @@ for k in range(200):
     sim.set_robot_pose(poses[k % len(poses)], check_collision=True)
 t_pose = (time.perf_counter() - t0) / 200
 t0 = time.perf_counter(); occ, _ = sim.true_occupancy(); t_occ = time.perf_counter() - t0
+# opening containers: can the robot open it from a stand-off in front, and what shows?
+opened = {"revolute": [0, 0, 0, 0], "prismatic": [0, 0, 0, 0]}  # containers, opened, any shown, objects shown/total
+t_open, n_open = 0.0, 0
+w = sim.world
+for iid, inst in w.instances.items():
+    inside = [i.iid for i in w.instances.values() if i.container == iid and i.relation == "inside"]
+    if not inside or not inst.parts or inst.kind == "door":
+        continue
+    row = opened[inst.parts[0].joint]
+    row[0] += 1
+    nx, ny = inst.item.front_normal()
+    for off in (0.8, 1.0, 1.2, 1.4):
+        x, y = inst.item.front_point(off)
+        if not sim.set_robot_pose(Pose2D(x, y, math.atan2(-ny, -nx))):
+            continue
+        t0 = time.perf_counter(); ok, _ = sim.open(iid); t_open += time.perf_counter() - t0; n_open += 1
+        if ok:
+            seen = set(sim.observe().instances) & set(inside)
+            row[1] += 1; row[2] += bool(seen); row[3] += len(seen) / len(inside)
+            sim.close(iid)
+            break
 from omegaconf import OmegaConf
 task = OmegaConf.create({"kind": "object", "scene_set": payload["scene_set"], "scenes": [payload["name"]],
                          "split": payload["split"], "episodes_per_scene": 25})
@@ -63,7 +84,8 @@ print(json.dumps({"px": args["px"], "renderer": sim.renderer, "rooms": len(layou
                   "furniture": len(layout.furniture), "doors": len(layout.doors),
                   "layout_s": t_layout, "build_s": t_build, "nav_s": t_nav, "rss_mb": rss1 - rss0,
                   "fps": 1.0 / t_obs, "pose_check_ms": t_pose * 1e3, "occupancy_ms": t_occ * 1e3,
-                  "episodes_s": t_eps, "n_episodes": len(eps)}))
+                  "episodes_s": t_eps, "n_episodes": len(eps), "opened": opened,
+                  "open_ms": 1e3 * t_open / max(n_open, 1)}))
 """
 
 
@@ -110,12 +132,21 @@ def main() -> None:
            ("navigation map (s)", "nav_s", "{:.3f}"),
            ("set_robot_pose with collision check (ms)", "pose_check_ms", "{:.3f}"),
            ("true_occupancy() (ms)", "occupancy_ms", "{:.1f}"),
+           ("open() incl. swing checks (ms)", "open_ms", "{:.2f}"),
            ("episodes(): 25 sampled (s)", "episodes_s", "{:.2f}")]
     for label, key, f in fmt:
         if key is None:
             print(f"| {label} | {1e3 / rows[0]['fps']:.2f} | {1e3 / rows[1]['fps']:.2f} |")
         else:
             print(f"| {label} | {f.format(rows[0][key])} | {f.format(rows[1][key])} |")
+    print()
+    print("Containers holding objects, opened from the nearest free stand-off of 0.8/1.0/1.2/1.4 m in front:")
+    print()
+    print("| joint | px | containers | opened | any content visible | share of contents visible |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        for joint, (n, ok, any_seen, share) in row["opened"].items():
+            print(f"| {joint} | {row['px']} | {n} | {ok} | {any_seen} | {share / max(ok, 1):.2f} |")
 
 
 if __name__ == "__main__":

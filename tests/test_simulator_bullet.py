@@ -387,6 +387,13 @@ def test_episode_files_round_trip(sim, tmp_path):
     save_episodes(path, eps)
     loaded = sim.episodes(task(episodes_file=str(path), max_episodes=2), seed=999)
     assert loaded == eps[:2] == load_episodes(path)[:2]
+    sim.reset(loaded[1])
+    assert sim.robot_pose() == eps[1].start
+    stale = EpisodeSpec.from_json({**eps[0].to_json(), "scene_payload": {**eps[0].scene_payload, "layout_digest": "0"}})
+    for other in ("apartment_3", "apartment_1"):  # a rebuilt and a cached scene
+        sim.load_scene({**SCENE, "name": other})
+        with pytest.raises(ValueError, match="sample the episodes again"):
+            sim.reset(stale)
 
 
 def test_fuzzy_queries_pick_a_reachable_accepted_category(sim, tmp_path):

@@ -27,7 +27,7 @@ from . import camera as cam
 from . import ground_truth as gt
 from .articulation import Reach, access_problem, move_parts, open_targets
 from .bullet_world import BulletWorld, Instance, vocabulary
-from .episodes import load_layout, scene_key, task_episodes
+from .episodes import layout_digest, load_layout, scene_key, task_episodes
 from .pybullet import PybulletConfig
 from .robot import KinematicBase
 
@@ -90,6 +90,7 @@ class PybulletSimulator:
         self.world: BulletWorld | None = None
         self.robot: KinematicBase | None = None
         self._key: str | None = None
+        self._digest = ""
         self._nav: tuple[GridFrame, np.ndarray] | None = None
         self._episode: EpisodeSpec | None = None
         self._gt_static: dict[str, Any] | None = None
@@ -98,17 +99,27 @@ class PybulletSimulator:
     def load_scene(self, payload: Mapping[str, Any]) -> None:
         """Build the payload's scene, or reuse it (all closed) when it is already built."""
         key = scene_key(payload)
+        want = payload.get("layout_digest")
         if key == self._key and self.world is not None:
+            self._check_digest(payload, want, self._digest)
             self.world.close_all()
             return
         layout = load_layout(payload)
+        digest = layout_digest(layout)
+        self._check_digest(payload, want, digest)
         self.pb.resetSimulation(physicsClientId=self.client)
         self.world = BulletWorld(self.client, layout, categories=self._vocabulary,
                                  door_open_angle=math.radians(self.cfg.door_open_angle_deg),
                                  drawer_extension=float(self.cfg.drawer_extension))
         self.robot = KinematicBase(self.client, radius=float(self.cfg.robot_radius), height=float(self.cfg.robot_height))
-        self._key = key
+        self._key, self._digest = key, digest
         self._nav = None
+
+    @staticmethod
+    def _check_digest(payload: Mapping[str, Any], want: str | None, have: str) -> None:
+        if want and want != have:
+            raise ValueError(f"scene {payload.get('name')!r}: the layout generated now (digest {have}) differs from "
+                             f"the one the episode was sampled on ({want}); sample the episodes again")
 
     def _need_world(self) -> BulletWorld:
         if self.world is None:

@@ -82,14 +82,15 @@ class Instance:
 @dataclass
 class _BoxGroup:
     """Solid boxes rigidly attached to one body link: centres/half extents/yaws in the
-    link frame. ``link`` is -1 for the base."""
+    link frame (or already in the world frame, for floors and walls). ``link`` is -1 for
+    the base."""
 
     uid: int
     link: int
     centres: np.ndarray  # (N, 3)
     half: np.ndarray  # (N, 3)
     yaw: np.ndarray  # (N,)
-    static: bool
+    world_frame: bool
     category: str
 
 
@@ -162,11 +163,11 @@ class BulletWorld:
             self._add_group(uid, -1, chunk, True, category)
         return uids
 
-    def _add_group(self, uid: int, link: int, boxes: list[tuple], static: bool, category: str) -> None:
+    def _add_group(self, uid: int, link: int, boxes: list[tuple], world_frame: bool, category: str) -> None:
         self._groups.append(_BoxGroup(
             uid=uid, link=link, centres=np.array([b[0] for b in boxes], float).reshape(-1, 3),
             half=np.array([b[1] for b in boxes], float).reshape(-1, 3),
-            yaw=np.array([b[2] for b in boxes], float), static=static, category=category))
+            yaw=np.array([b[2] for b in boxes], float), world_frame=world_frame, category=category))
 
     def _new_instance(self, **kw) -> Instance:
         inst = Instance(iid=self._next_iid, **kw)
@@ -233,10 +234,9 @@ class BulletWorld:
                                  physicsClientId=c)
         self._add_group(uid, 0, [box], False, "door")
         a = self.door_open_angle
-        inst = self._new_instance(uid=uid, category="door", kind="door", room_id=d.rooms[0], source_id=d.door_id,
-                                  openable=True, parts=[Part(0, "revolute", (a, -a))],
-                                  center=(d.center[0], d.center[1], d.height / 2), door=d)
-        del inst
+        self._new_instance(uid=uid, category="door", kind="door", room_id=d.rooms[0], source_id=d.door_id,
+                           openable=True, parts=[Part(0, "revolute", (a, -a))],
+                           center=(d.center[0], d.center[1], d.height / 2), door=d)
 
     # -- furniture ----------------------------------------------------------------------
     def _build_item(self, item: FurnitureItem) -> Instance:
@@ -275,7 +275,7 @@ class BulletWorld:
                           linkParentIndices=[0] * n, linkJointTypes=ltype, linkJointAxis=laxis)
         uid = pb.createMultiBody(0, col, vis, basePosition=[item.center[0], item.center[1], 0.0],
                                  baseOrientation=_quat_yaw(item.yaw), physicsClientId=c, **kwargs)
-        self._add_group(uid, -1, base, True, item.category)
+        self._add_group(uid, -1, base, False, item.category)
         for k, (_, boxes, _, _) in enumerate(links):
             self._add_group(uid, k, boxes, False, item.category)
         kind = item.kind if item.kind in ("receptacle", "furniture") else "furniture"
@@ -442,7 +442,7 @@ class BulletWorld:
         for g in self._groups:
             if skip_doors and g.category == "door":
                 continue
-            if g.uid in self.structure_uids:
+            if g.world_frame:
                 pos, yaw = np.zeros(3), 0.0
             elif g.link < 0:
                 p, q = pb.getBasePositionAndOrientation(g.uid, physicsClientId=c)

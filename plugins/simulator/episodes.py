@@ -6,7 +6,8 @@ inside a closed container), not visible from the start pose. Sampling is seeded 
 scene from ``(seed, scene key)``, so adding a scene leaves the others' episodes alone.
 
 ``EpisodeSpec.scene_payload`` holds what ``reset`` needs to rebuild the scene:
-``{"scene_set", "name", "split", "layout_seed"}``; a payload may instead carry a whole
+``{"scene_set", "name", "split", "layout_seed", "layout_digest"}`` (the digest guards a saved
+episode set against a changed layout generator); a payload may instead carry a whole
 ``"layout"`` (``Layout.to_json()``), which is then used as it is.
 """
 
@@ -38,6 +39,12 @@ def scene_key(payload: Mapping[str, Any]) -> str:
         blob = json.dumps(payload["layout"], sort_keys=True).encode()
         return f"layout:{payload.get('name', '?')}:{zlib.crc32(blob):08x}"
     return f"{payload['scene_set']}/{payload['name']}@{payload.get('layout_seed', 0)}"
+
+
+def layout_digest(layout: "Layout") -> str:
+    """A fingerprint of a layout, stored with sampled episodes: a saved episode set is only
+    valid on the very layout it was drawn on (the generator may change between versions)."""
+    return f"{zlib.crc32(json.dumps(layout.to_json(), sort_keys=True).encode()):08x}"
 
 
 def scene_label(scene_set: str, name: str) -> str:
@@ -106,6 +113,7 @@ def sample_scene(sim: "PybulletSimulator", payload: Mapping[str, Any], count: in
     crc = zlib.crc32(scene_key(payload).encode())
     rng = np.random.default_rng([seed & 0xFFFFFFFF, crc])
     label = scene_label(payload.get("scene_set", "inline"), payload["name"])
+    payload = {**payload, "layout_digest": layout_digest(world.layout)}
     frame, trav = sim.nav_map()
     cells = np.argwhere(trav)
     if len(cells) == 0:

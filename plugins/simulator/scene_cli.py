@@ -21,20 +21,23 @@ import numpy as np
 SETS = ("procedural", "igibson_like")
 
 
-def parse_target(arg: str, split: str) -> list[tuple[str, str]]:
-    """(scene_set, name) pairs that SPEC_OR_SET names."""
+def parse_target(arg: str, split: str | None) -> list[tuple[str, str, str]]:
+    """(scene_set, name, split) triples that SPEC_OR_SET names. A named house takes the
+    split it belongs to unless ``split`` is given; a whole set defaults to test."""
     from .scene_sets import list_scenes
 
     path = Path(arg)
     if path.suffix.lower() in (".yaml", ".yml", ".json") or path.is_file():
         if not path.is_file():
             raise ValueError(f"SPEC_OR_SET: spec file {arg!r} does not exist")
-        return [("files", str(path))]
+        return [("files", str(path), split or "test")]
     if arg in SETS:
-        return [(arg, n) for n in list_scenes(arg, split)]
+        return [(arg, n, split or "test") for n in list_scenes(arg, split or "test")]
     head, _, name = arg.partition("/")
     if head in SETS and name:
-        return [(head, name)]
+        if split is None:
+            split = next((s for s in ("test", "train") if name in list_scenes(head, s)), "test")
+        return [(head, name, split)]
     raise ValueError(f"SPEC_OR_SET: {arg!r} is neither a spec file nor <set>/<name> or <set> (sets: {', '.join(SETS)})")
 
 
@@ -114,7 +117,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="<set>/<name> (procedural/apartment_3, igibson_like/Wainscott_0), a set, or a spec file")
     parser.add_argument("--seed", type=int, default=0, help="layout seed (the simulator's layout_seed; default 0)")
     parser.add_argument("--episode-seed", type=int, default=0, help="seed of the episode drawn on the picture")
-    parser.add_argument("--split", default="test", choices=("train", "test"), help="split, when SPEC_OR_SET is a set")
+    parser.add_argument("--split", default=None, choices=("train", "test"),
+                        help="split (default: the named house's own split; test for a whole set)")
     parser.add_argument("--no-episode", action="store_true", help="draw the scene without start and targets")
     parser.add_argument("--out", required=True, help="output directory")
     args = parser.parse_args(argv)
@@ -129,8 +133,8 @@ def main(argv: list[str] | None = None) -> int:
 
         sim = PybulletSimulator({"layout_seed": args.seed})
         try:
-            for scene_set, name in scenes:
-                payload = {"scene_set": scene_set, "name": name, "split": args.split, "layout_seed": args.seed}
+            for scene_set, name, split in scenes:
+                payload = {"scene_set": scene_set, "name": name, "split": split, "layout_seed": args.seed}
                 png, js = render_scene(sim, payload, out, args.episode_seed, with_episode=not args.no_episode)
                 print(f"wrote {png} and {js}")
         finally:

@@ -81,13 +81,6 @@ def draw_layout(layout: Layout, out_path: str, *, title: str | None = None, star
             fw, fd, _ = f.size
             a, b = f.to_world(-fw / 2, -fd / 2), f.to_world(fw / 2, -fd / 2)
             ax.plot([a[0], b[0]], [a[1], b[1]], color=shade(rgb, 0.45), linewidth=2.2, solid_capstyle="butt", zorder=4)
-        ex, ey = f.world_extent()
-        size = 4.6 if min(ex, ey) > 0.45 else 3.8
-        wrap = max(6, int(max(ex, ey) / 0.075))
-        text = "\n".join(textwrap.wrap(_label(f.category), wrap))
-        rot = 90 if ey > ex * 1.3 and ey > 0.8 else 0
-        ax.text((x0 + x1) / 2, (y0 + y1) / 2, text, ha="center", va="center", fontsize=size, rotation=rot,
-                color="#222222", zorder=6, linespacing=0.9)
 
     for wl in layout.walls:
         (x0, y0), (x1, y1) = wl.start, wl.end
@@ -111,11 +104,6 @@ def draw_layout(layout: Layout, out_path: str, *, title: str | None = None, star
         lo, hi = (a0, a1) if (a1 - a0) % 360 <= 180 else (a1, a0)
         ax.add_patch(Arc((hx, hy), 2 * d.width, 2 * d.width, theta1=lo, theta2=hi, color=door_rgb,
                          linewidth=0.6, linestyle=(0, (3, 2)), zorder=8))
-
-    for r in layout.rooms:
-        ax.text(r.center[0], r.ymax - 0.12, _label(r.room_type), ha="center", va="top", fontsize=7.5,
-                fontweight="bold", color="#1a1a1a", zorder=9,
-                bbox=dict(boxstyle="round,pad=0.18", facecolor="white", edgecolor="none", alpha=0.75))
 
     for o in layout.objects:
         rgb = category_rgb(o.category)
@@ -165,5 +153,65 @@ def draw_layout(layout: Layout, out_path: str, *, title: str | None = None, star
     if title:
         ax.set_title(title, fontsize=10)
     fig.tight_layout()
+    # labels last: their size is measured on the final axes
+    renderer = fig.canvas.get_renderer()
+    for f in layout.furniture:
+        _fit_label(ax, renderer, f.footprint(), _label(f.category))
+    rects = [f.footprint() for f in layout.furniture]
+    for r in layout.rooms:
+        _room_label(ax, renderer, r, rects)
     fig.savefig(out_path, dpi=dpi)
     plt.close(fig)
+
+
+from matplotlib import patheffects as _pe  # noqa: E402  (matplotlib is a dependency; Agg is set on use)
+
+_HALO = _pe.withStroke(linewidth=1.4, foreground=(1, 1, 1, 0.7))
+
+
+def _extent(ax, renderer, text) -> tuple[float, float]:
+    """Width and height of a text artist in data units."""
+    bb = text.get_window_extent(renderer=renderer).transformed(ax.transData.inverted())
+    return bb.width, bb.height
+
+
+def _fit_label(ax, renderer, rect, label: str, largest: float = 5.5, smallest: float = 2.6) -> None:
+    """The largest font (down to ``smallest``) at which ``label``, wrapped or turned 90 deg,
+    fits inside ``rect``; no label when nothing fits."""
+    x0, y0, x1, y1 = rect
+    w, h = (x1 - x0) * 0.92, (y1 - y0) * 0.92
+    words = label.split()
+    layouts = ["\n".join(textwrap.wrap(label, n)) for n in sorted({max(len(wd) for wd in words), len(label)})]
+    rotations = (90, 0) if h > w * 1.3 else (0, 90)
+    size = largest
+    while size >= smallest:
+        for rot in rotations:
+            for text in layouts:
+                t = ax.text((x0 + x1) / 2, (y0 + y1) / 2, text, ha="center", va="center", fontsize=size,
+                            rotation=rot, color="#1e1e1e", zorder=10.5, linespacing=0.9,
+                            path_effects=[_HALO])
+                tw, th = _extent(ax, renderer, t)
+                if tw <= w and th <= h:
+                    return
+                t.remove()
+        size -= 0.4
+
+
+def _room_label(ax, renderer, room, rects) -> None:
+    """The room type, bold, where its box overlaps furniture least (ties: nearest the centre)."""
+    t = ax.text(0, 0, _label(room.room_type), ha="center", va="center", fontsize=7.5, fontweight="bold",
+                color="#1a1a1a", zorder=9,
+                bbox=dict(boxstyle="round,pad=0.18", facecolor="white", edgecolor="none", alpha=0.8))
+    tw, th = _extent(ax, renderer, t)
+    tw, th = tw + 0.1, th + 0.1
+    best = None
+    xs = np.linspace(room.xmin + tw / 2, room.xmax - tw / 2, 9) if room.width > tw else [room.center[0]]
+    ys = np.linspace(room.ymin + th / 2, room.ymax - th / 2, 9) if room.depth > th else [room.center[1]]
+    for x in xs:
+        for y in ys:
+            overlap = sum(max(0.0, min(x + tw / 2, r[2]) - max(x - tw / 2, r[0])) *
+                          max(0.0, min(y + th / 2, r[3]) - max(y - th / 2, r[1])) for r in rects)
+            score = (round(overlap, 3), math.hypot(x - room.center[0], y - room.center[1]))
+            if best is None or score < best[0]:
+                best = (score, x, y)
+    t.set_position((best[1], best[2]))
