@@ -104,17 +104,26 @@ def test_a_state_change_resets_the_failure_count():
     assert STOP not in [a.name for a in actions]
 
 
-def test_repeating_a_command_that_changes_nothing_ends_the_episode():
+def test_repeating_the_same_command_ends_the_episode():
     p, llm = planner(["navigate(kitchen, oven)"])
-    actions, history = run(p, [("success", 0, False)] * 10)
+    actions, history = run(p, [("success", 1, True)] * 10)  # skills call motion a state change
     assert len(history) == 3 and actions[-1].name == STOP
-    assert actions[-1].raw == "the LLM repeated navigate(kitchen, oven) 3 times without any change"
+    assert actions[-1].raw == "the LLM repeated navigate(kitchen, oven) 3 times in a row"
 
 
-def test_repeating_a_productive_command_is_fine():
+def test_exploring_one_room_again_and_again_is_not_a_loop_while_its_frontier_moves():
+    sgs = []
+    for k in range(6):
+        sg = L.apartment()
+        sg.frontiers[3] = L.FrontierNode(3, "leading_out", 0, (0.0, -0.8 - 0.5 * k), size=7)
+        sgs.append(sg)
     p, _ = planner(["explore(hallway)"], max_high_level_steps=6)
-    actions, history = run(p, [("success", 30, True)] * 10)
-    assert len(history) == 6 and actions[-1].raw == "high-level step cap reached (6 decisions)"
+    history = []
+    for k, sg in enumerate(sgs):
+        action = p.plan(sg, history)
+        assert action.name == "explore" and action.target_id == 3
+        history.append(L.record(k, action, "success", "", 30, True))
+    assert p.plan(sgs[-1], history).raw == "high-level step cap reached (6 decisions)"
 
 
 def test_the_step_cap_comes_from_the_task_by_default():

@@ -4,7 +4,7 @@ defaults:
   - _self_
 impl: moma_llm
 max_failures_without_change: 5   # failures in a row without state change that end the episode
-repeat_limit: 3                  # the same command this many times in a row, nothing changing, ends it
+repeat_limit: 3                  # the same command (same target and point) this many times in a row ends it
 max_high_level_steps: null       # decision cap; null: task.max_high_level_steps
 continue_conversation: true      # infeasible command: reply in the same conversation (false: fresh query)
 grammar: true                    # pass a GBNF grammar of the graph's names (llm=local decodes under it)

@@ -63,6 +63,7 @@ def import_litellm():
     import litellm
 
     litellm.suppress_debug_info = True
+    logging.getLogger("LiteLLM").setLevel(logging.WARNING)  # its INFO lines repeat ours, per call
     if hasattr(litellm, "telemetry"):
         litellm.telemetry = False
     return litellm

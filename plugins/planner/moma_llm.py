@@ -11,8 +11,8 @@ without evaluating it and match it to the graph (``action_parser``). Re-planning
   in the action history.
 
 The episode ends as a failure after ``max_failures_without_change`` failures in a row with
-no state change, when the same command is repeated ``repeat_limit`` times without changing
-anything, or at the high-level step cap. ``done()`` is handed to the skills, which decide
+no state change, when the LLM issues the same command ``repeat_limit`` times in a row (a
+reply loop: same action, same target, same point), or at the high-level step cap. ``done()`` is handed to the skills, which decide
 success from what was seen; the planner never ends an episode as a success by itself.
 """
 
@@ -33,8 +33,9 @@ PLANNER_VERSION = "moma_llm-1"
 @dataclass
 class MomaLLMConfig(StageConfig):
     """``max_failures_without_change``: failures in a row, none changing the world or map,
-    that end the episode (5 in the paper). ``repeat_limit``: the same command this many
-    times in a row without any state change ends it (a reply loop). ``max_high_level_steps``:
+    that end the episode (5 in the paper). ``repeat_limit``: the same command (same target
+    and point) this many times in a row ends it (a reply loop; skills report motion as a
+    state change, so this rule cannot wait for "no change"). ``max_high_level_steps``:
     decision cap; empty means ``task.max_high_level_steps``. ``continue_conversation``:
     answer an infeasible command inside the same conversation (off: always a fresh query;
     an ablation). ``grammar``: pass a GBNF grammar of the current graph's names (backends
@@ -71,7 +72,10 @@ def _accepts_template(llm) -> bool:
 
 
 def _command_key(action: Action) -> tuple:
-    return (action.name, action.target_id, action.call())
+    """What makes two commands the same: the call, its target and its point (a frontier's
+    point moves as it is explored, so repeated productive explores are not a loop)."""
+    point = None if action.point is None else (round(action.point[0], 1), round(action.point[1], 1))
+    return (action.name, action.target_id, point, action.call())
 
 
 class MomaLLMPlanner:
@@ -101,7 +105,7 @@ class MomaLLMPlanner:
     def _reset_state(self) -> None:
         self._seen = 0
         self._fails = 0
-        self._recent: list[tuple[tuple, bool]] = []
+        self._recent: list[tuple] = []
         self._conversation: list[dict[str, str]] | None = None
         self._infeasible = 0
         self._calls = 0
@@ -165,7 +169,7 @@ class MomaLLMPlanner:
                 self._fails += 1
             if nothing_ran(rec.result) and rec.action.invalid_reason is None:
                 self._infeasible += 1  # infeasible as found by the skill (planner-found ones counted already)
-            self._recent.append((_command_key(rec.action), bool(rec.result.state_changed)))
+            self._recent.append(_command_key(rec.action))
         self._recent = self._recent[-self.repeat_limit:]
         self._seen = len(history)
 
@@ -175,9 +179,8 @@ class MomaLLMPlanner:
         if self._fails >= self.max_fails:
             return f"{self._fails} failures in a row without a state change"
         recent = self._recent
-        if (len(recent) >= self.repeat_limit and len({k for k, _ in recent}) == 1
-                and not any(changed for _, changed in recent)):
-            return f"the LLM repeated {recent[-1][0][2]} {len(recent)} times without any change"
+        if len(recent) >= self.repeat_limit and len(set(recent)) == 1:
+            return f"the LLM repeated {recent[-1][3]} {len(recent)} times in a row"
         return None
 
     def _messages(self, sg: SceneGraph, history: Sequence[StepRecord]) -> list[dict[str, str]]:

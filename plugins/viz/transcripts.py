@@ -4,7 +4,8 @@ A lifecycle plugin. For every high-level step it writes each LLM call of the ste
 prompt messages, the reply, tokens and latency; calls of any stage, e.g. the room
 classifier's too), then the parsed action and its outcome; at the end, the episode's result
 and, for fuzzy search, the object the planner chose. A conversation that continues after an
-infeasible command shows only its new messages. Text is appended as it happens, so a killed
+infeasible command shows only its new messages, and a system message already shown is
+referred to by its step. Text is appended as it happens, so a killed
 run keeps what was written, and secrets are removed. ``output.transcripts=false`` turns
 it off.
 """
@@ -30,6 +31,7 @@ class _Episode:
     steps_done: int = 0
     step_open: bool = False
     last_messages: list[dict[str, str]] = field(default_factory=list)
+    systems: dict[str, int] = field(default_factory=dict)  # system text -> step it was first shown
 
 
 #: The episode being written (a process runs one episode at a time).
@@ -91,6 +93,11 @@ def momallm_llm_call(tag, messages, reply, backend):
              f"tokens, {reply.latency:.2f} s{', from the cache' if reply.cached else ''}"
              f"{', conversation continued' if continued else ''}\n"]
     for m in new:
+        if m["role"] == "system" and m["content"] in ep.systems:
+            parts.append(f"\n**system**: as shown in step {ep.systems[m['content']]}\n")
+            continue
+        if m["role"] == "system":
+            ep.systems[m["content"]] = ep.steps_done + 1
         parts.append(f"\n**{m['role']}**\n\n{_fence(m['content'])}")
     parts.append(f"\n**reply**\n\n{_fence(reply.text)}")
     _write(ep, "".join(parts))
