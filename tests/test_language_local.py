@@ -21,6 +21,7 @@ from omegaconf import OmegaConf
 
 import language_scenes as L
 from momallm_pipeline.data import ACTION_NAMES
+from momallm_pipeline.errors import UserError
 from momallm_pipeline_plugins.llm import local as local_mod
 from momallm_pipeline_plugins.llm.local import LocalConfig, LocalLLM, default_model_path
 from momallm_pipeline_plugins.llm.litellm import LitellmConfig, LitellmLLM
@@ -92,7 +93,7 @@ def test_local_record_then_llm_replay_reproduces_the_reply(tmp_path):
 
 
 def test_a_missing_model_file_is_a_clear_error(tmp_path):
-    with pytest.raises(FileNotFoundError, match=r"llm.model_path: no GGUF file at .*nope.gguf"):
+    with pytest.raises(UserError, match=r"llm.model_path: no GGUF file at .*nope.gguf"):
         LocalLLM(make(LocalConfig, model_path=str(tmp_path / "nope.gguf")), ctx(tmp_path))
 
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 from importlib.resources import files
 from pathlib import Path
 
+from momallm_pipeline.errors import UserError
+
 RESOLVER = "momallm_data"
 
 
@@ -18,10 +20,10 @@ def data_path(relative: str) -> str:
     """The absolute path of ``momallm_pipeline_plugins/<relative>``; a clear error if absent."""
     rel = str(relative).strip().lstrip("/")
     if not rel or ".." in Path(rel).parts:
-        raise ValueError(f"${{{RESOLVER}:{relative}}}: expected a path inside momallm_pipeline_plugins")
+        raise UserError(f"${{{RESOLVER}:{relative}}}: expected a path inside momallm_pipeline_plugins")
     path = Path(str(files("momallm_pipeline_plugins").joinpath(rel)))
     if not path.is_file():
-        raise FileNotFoundError(f"${{{RESOLVER}:{relative}}}: no such data file ({path})")
+        raise UserError(f"${{{RESOLVER}:{relative}}}: no such data file ({path})")
     return str(path)
 
 

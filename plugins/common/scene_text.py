@@ -14,6 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from momallm_pipeline.data import Action, SceneGraph, SceneObject
+from momallm_pipeline.errors import UserError
 
 #: How an articulated object's state is folded into its name ("closed cabinet").
 STATE_PREFIX = {"open": "opened", "closed": "closed"}
@@ -31,10 +32,10 @@ class DistanceBins:
 
     def __post_init__(self) -> None:
         if len(self.words) != len(self.thresholds) + 1:
-            raise ValueError(f"distance bins: {len(self.thresholds)} thresholds need "
+            raise UserError(f"distance bins: {len(self.thresholds)} thresholds need "
                              f"{len(self.thresholds) + 1} words, got {len(self.words)}")
         if list(self.thresholds) != sorted(self.thresholds):
-            raise ValueError(f"distance bins: thresholds must increase, got {list(self.thresholds)}")
+            raise UserError(f"distance bins: thresholds must increase, got {list(self.thresholds)}")
 
     def adjective(self, metres: float) -> str:
         for limit, word in zip(self.thresholds, self.words):

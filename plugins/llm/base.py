@@ -19,6 +19,7 @@ from omegaconf import MISSING
 
 from momallm_pipeline.config import StageConfig
 from momallm_pipeline.hookspecs import LLMReply
+from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.common.redaction import redact
 from momallm_pipeline_plugins.llm.cache import (MODES, Cassette, LLMCacheMiss, canonical_messages,
@@ -52,8 +53,9 @@ class LLMConfig(StageConfig):
     cache: CacheConfig = field(default_factory=CacheConfig)
 
 
-class LLMError(RuntimeError):
-    """A backend call failed for good. The message is one line, with secrets removed."""
+class LLMError(UserError):
+    """A backend call failed for good (bad key, unreachable server, refused request): the user
+    must act. The message is one line, with secrets removed, so the CLI prints just that."""
 
 
 def import_litellm():
@@ -94,14 +96,14 @@ class LLMBackendBase:
         from omegaconf import OmegaConf
 
         if OmegaConf.is_config(config) and OmegaConf.is_missing(config, "model"):
-            raise ValueError(f"llm={self.backend_name} needs a model: pass llm.model={self.model_hint}")
+            raise UserError(f"llm={self.backend_name} needs a model: pass llm.model={self.model_hint}")
         self.model = str(config.model)
         self.params: dict[str, Any] = {"temperature": float(config.temperature),
                                        "max_tokens": int(config.max_tokens), "seed": int(config.seed)}
         self.timeout = float(config.timeout)
         self.mode = str(config.cache.mode)
         if self.mode not in MODES:
-            raise ValueError(f"llm.cache.mode={self.mode!r} is not one of {', '.join(MODES)}")
+            raise UserError(f"llm.cache.mode={self.mode!r} is not one of {', '.join(MODES)}")
         self.cassette: Cassette | None = None
         if self.mode != "live":
             self.cassette = Cassette(self.cassette_path(), must_exist=self.mode == "replay_strict")

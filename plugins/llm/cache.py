@@ -26,16 +26,17 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from momallm_pipeline.hookspecs import LLMReply
+from momallm_pipeline.errors import UserError
 
 MODES = ("live", "record", "replay", "replay_strict")
 CASSETTE_FORMAT = 1
 
 
-class LLMCacheMiss(RuntimeError):
-    """replay_strict found no recorded reply for a call."""
+class LLMCacheMiss(UserError):
+    """replay_strict found no recorded reply for a call (one line, naming the step)."""
 
 
-class CassetteError(ValueError):
+class CassetteError(UserError):
     """A cassette file is unreadable or malformed."""
 
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Callable, Optional
 
 from momallm_pipeline.hookspecs import LLMReply, StageImpl, hookimpl
+from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.common.redaction import redact
 from momallm_pipeline_plugins.llm.base import LLMBackendBase, LLMConfig, LLMError, cost_of, import_litellm
@@ -59,12 +60,12 @@ class LitellmLLM(LLMBackendBase):
     def __init__(self, config, context=None, sleep: Callable[[float], None] = time.sleep) -> None:
         super().__init__(config, context)
         if not self.model or self.model == "???":
-            raise ValueError("llm=litellm needs a model: pass llm.model=<litellm model string>")
+            raise UserError("llm=litellm needs a model: pass llm.model=<litellm model string>")
         if int(config.num_retries) < 0:
-            raise ValueError(f"llm.num_retries must be >= 0, got {config.num_retries}")
+            raise UserError(f"llm.num_retries must be >= 0, got {config.num_retries}")
         self._sleep = sleep
         if config.api_key_env and config.mock_response is None and not os.environ.get(str(config.api_key_env)):
-            raise ValueError(f"llm.api_key_env names {config.api_key_env}, which is not set in the environment")
+            raise UserError(f"llm.api_key_env names {config.api_key_env}, which is not set in the environment")
 
     def _request(self, messages, grammar) -> dict:
         cfg = self.config

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Optional
 
 from momallm_pipeline.hookspecs import LLMReply, StageImpl, hookimpl
+from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.common.redaction import redact
 from momallm_pipeline_plugins.llm.base import LLMBackendBase, LLMConfig, LLMError, import_litellm
@@ -63,7 +64,7 @@ class LocalLLM(LLMBackendBase):
         if config.model_path:
             self.model_path: Path | None = Path(os.path.expanduser(str(config.model_path)))
             if not self.model_path.is_file():
-                raise FileNotFoundError(f"llm.model_path: no GGUF file at {self.model_path}")
+                raise UserError(f"llm.model_path: no GGUF file at {self.model_path}")
             label = config.model or self.model_path.name
         else:
             self.model_path = None  # assembled lazily: a replayed run never needs the file
@@ -71,7 +72,7 @@ class LocalLLM(LLMBackendBase):
 
             label = config.model or gemma.MODEL_NAME
         if int(config.n_threads) < 1:
-            raise ValueError(f"llm.n_threads must be >= 1, got {config.n_threads}")
+            raise UserError(f"llm.n_threads must be >= 1, got {config.n_threads}")
         super().__init__(config, context)
         self.model = label
         self._key: str | None = None

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from momallm_pipeline.hookspecs import LLMReply, StageImpl, hookimpl
+from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.llm.base import CacheConfig, LLMBackendBase, LLMConfig
 from momallm_pipeline_plugins.llm.cache import Cassette
@@ -35,9 +36,9 @@ class ReplayLLM(LLMBackendBase):
 
     def __init__(self, config, context=None) -> None:
         if not config.cache.path:
-            raise ValueError("llm=replay needs the cassette to replay: pass llm.cache.path=<cassette.jsonl>")
+            raise UserError("llm=replay needs the cassette to replay: pass llm.cache.path=<cassette.jsonl>")
         if config.cache.mode != "replay_strict":
-            raise ValueError(f"llm=replay only replays (llm.cache.mode must be replay_strict, got {config.cache.mode!r});"
+            raise UserError(f"llm=replay only replays (llm.cache.mode must be replay_strict, got {config.cache.mode!r});"
                              " to record, use the recording backend with llm.cache.mode=record")
         super().__init__(config, context)
         assert self.cassette is not None
@@ -56,10 +57,10 @@ class ReplayLLM(LLMBackendBase):
         if len(profiles) == 1:
             return profiles[0]
         if not profiles:
-            raise ValueError(f"llm=replay: {cassette.path} holds no calls"
+            raise UserError(f"llm=replay: {cassette.path} holds no calls"
                              + (" of the chosen llm.model/llm.source_backend" if config.model or config.source_backend else ""))
         listed = "; ".join(json.dumps(p, sort_keys=True) for p in profiles)
-        raise ValueError(f"llm=replay: {cassette.path} holds calls of several backends/models/parameters "
+        raise UserError(f"llm=replay: {cassette.path} holds calls of several backends/models/parameters "
                          f"({listed}); choose one with llm.source_backend and llm.model")
 
     def _live(self, messages, grammar, tag) -> LLMReply:  # pragma: no cover - replay_strict never calls it

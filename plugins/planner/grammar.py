@@ -9,6 +9,7 @@ state folded in (as the structured prompt writes them) and bare (as the JSON pro
 from __future__ import annotations
 
 from momallm_pipeline.data import SceneGraph
+from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.common import scene_text as st
 
@@ -36,7 +37,7 @@ def build_grammar(sg: SceneGraph, *, text_chars: int = 120, fuzzy: bool = False)
     (so a small model cannot ramble past its token budget before the command); ``fuzzy``
     lets ``done`` name the chosen object."""
     if text_chars < 1:
-        raise ValueError(f"grammar text_chars must be >= 1, got {text_chars}")
+        raise UserError(f"grammar text_chars must be >= 1, got {text_chars}")
     rules: list[str] = []
     by_action: dict[str, list[str]] = {"navigate": [], "go_to_and_open": [], "close": []}
     explore_rooms: list[str] = []

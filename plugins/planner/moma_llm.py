@@ -24,6 +24,7 @@ from typing import Any, Optional, Sequence
 from momallm_pipeline.config import StageConfig
 from momallm_pipeline.data import STOP, Action, EpisodeSpec, SceneGraph, SkillResult, StepRecord
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
+from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.common import data_files as _data_files  # noqa: F401 - registers ${momallm_data:...} for conf/task/fuzzy.yaml
 
@@ -94,7 +95,7 @@ class MomaLLMPlanner:
         self.max_fails = int(config.max_failures_without_change)
         self.repeat_limit = int(config.repeat_limit)
         if self.max_steps < 1 or self.max_fails < 1 or self.repeat_limit < 2:
-            raise ValueError("planner: max_high_level_steps and max_failures_without_change must be >= 1 "
+            raise UserError("planner: max_high_level_steps and max_failures_without_change must be >= 1 "
                              f"and repeat_limit >= 2 (got {self.max_steps}, {self.max_fails}, {self.repeat_limit})")
         self.bins = getattr(self.encoder, "bins", None) or DistanceBins()
         self.template = f"{getattr(self.encoder, 'version', type(self.encoder).__name__)}+{PLANNER_VERSION}"

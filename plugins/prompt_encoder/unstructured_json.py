@@ -15,6 +15,7 @@ from typing import Any, Sequence
 from momallm_pipeline.config import StageConfig
 from momallm_pipeline.data import EpisodeSpec, SceneGraph, StepRecord
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
+from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.prompt_encoder import prompt_parts as parts
 
@@ -47,7 +48,7 @@ class UnstructuredJsonPromptEncoder:
     def __init__(self, config, context=None) -> None:
         self.history_length = int(config.history_length)
         if self.history_length < 0:
-            raise ValueError(f"prompt_encoder.history_length must be >= 0, got {self.history_length}")
+            raise UserError(f"prompt_encoder.history_length must be >= 0, got {self.history_length}")
         self.decimals = int(config.decimals)
 
     def scene_text(self, sg: SceneGraph) -> str:
