@@ -32,8 +32,7 @@ def compose_config(args):
     overrides = [f"planner={args.planner}", "task.scene_set=igibson_like", f"task.split={args.split}",
                  f"task.episodes_per_scene={args.episodes_per_scene}", "output.progress=off",
                  f"output.episode_figures={'true' if args.figures else 'false'}", f"seed={args.seed}"]
-    if args.scenes:
-        overrides.append(f"task.scenes=[{','.join(args.scenes)}]")
+    overrides.append(f"task.scenes=[{','.join(args.scenes)}]")  # empty: every scene of the split
     overrides += args.override
     with initialize_config_module(config_module="momallm_pipeline_conf", version_base="1.3"):
         return compose("config", overrides=overrides)

@@ -26,7 +26,7 @@ def test_astar_and_region_paths_never_cross_occupied_cells(seed, density, a, b):
     grid = random_grid(seed, density)
     grid[a] = FREE
     grid[b] = FREE
-    cost = nav.build_cost_map(grid, FRAME)
+    cost = nav.build_cost_map(grid, FRAME, nav.CostParams(lethal_radius=0.0))
     path = nav.astar(cost, a, b)
     if path is not None:
         assert tuple(path[0]) == a and tuple(path[-1]) == b
@@ -53,15 +53,18 @@ def test_unreachable_goal_gives_none_and_cost_ordering():
     grid[20, :] = OCCUPIED
     cost = nav.build_cost_map(grid, FRAME)
     assert nav.astar(cost, (5, 5), (35, 5)) is None
-    # Unexplored costs more than free; inflated more than unexplored; occupied is impassable.
+    # Unexplored costs more than free; inflated more than unexplored; occupied and the
+    # lethal ring around it are impassable.
     grid = np.full(FRAME.shape, FREE, np.uint8)
     grid[:, 30:] = UNEXPLORED
     grid[10, 10] = OCCUPIED
-    w = nav.build_cost_map(grid, FRAME).weights
+    p = nav.CostParams()
+    w = nav.build_cost_map(grid, FRAME, p).weights
     assert w[30, 5] == 1.0
-    assert w[30, 35] == nav.CostParams().unexplored_cost
-    assert w[10, 11] == nav.CostParams().inflation_cost
-    assert np.isinf(w[10, 10])
+    assert w[30, 35] == p.unexplored_cost
+    assert p.lethal_radius < 0.3 < p.inflation_radius
+    assert w[10, 13] == p.inflation_cost  # 0.3 m away
+    assert np.isinf(w[10, 11]) and np.isinf(w[10, 10])  # 0.1 m away, and the obstacle itself
 
 
 def test_goal_region_needs_line_of_sight():

@@ -51,7 +51,7 @@ def test_step_accounting_matches_hand_counts_on_a_scripted_route():
     world, mapper, _, _, _ = setup(start=Pose2D(1.0, 1.0, 0.0))
     motion = Motion(world, mapper, step_size=0.1, turn_step_deg=10.0, observe_every=3)
     log = motion.start()
-    assert motion.turn_to(math.pi / 2)  # 90 deg = 9 turn steps
+    assert motion.turn_to(math.pi / 2) == "arrived"  # 90 deg = 9 turn steps
     assert motion.drive_to(np.array([1.0, 2.0])) == "arrived"  # 1.0 m = 10 steps, no turn
     assert motion.drive_to(np.array([1.25, 2.0])) == "arrived"  # turn -90 deg = 9, 0.25 m = 3 steps
     motion.interact(30)

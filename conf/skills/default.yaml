@@ -15,10 +15,13 @@ interact_min_distance: 0.8  # ... and no closer, so a swinging container front m
 door_cone_deg: 50.0         # doors: stand within this angle of the door's normal
 front_cone_deg: 60.0        # containers: stand within this angle of the side they were seen from
 door_step_through: 1.0      # after opening a door, drive this far past it
-frontier_radius: 0.4        # explore stops within this distance of the frontier point
+frontier_radius: 0.4        # explore stops within this distance of the frontier point ...
+frontier_seen_radius: 0.5   # ... or as soon as no unexplored cell is left this close to it
 max_replans: 15             # re-plans per skill (path blocked in the map, or a collision) before giving up
+robot_radius: 0.25          # base radius: where a collision is recorded ahead of the centre
 unexplored_cost: 5.0        # cost of an unexplored cell
-inflation_radius: 0.3       # cells closer than this to an obstacle are inflated
+lethal_radius: 0.18         # cells closer than this to an obstacle are impassable (robot radius - a cell)
+inflation_radius: 0.35      # cells closer than this to an obstacle are inflated
 inflation_cost: 100.0       # cost of an inflated cell (very expensive, still passable)
 margin: 0.3                 # beyond the inflation, extra clearance cost over this width ...
 margin_cost: 4.0            # ... falling linearly from this value to 0

@@ -43,8 +43,9 @@ def room_label(sg: SceneGraph, room_id: int | None) -> str:
 
 
 def candidates(sg: SceneGraph, history: Sequence[StepRecord], params: RegionParams) -> list[Candidate]:
-    failed_objects = {r.action.target_id for r in history
-                      if r.action.name in ("go_to_and_open", "close") and not r.result.ok}
+    # Tried before: a failure is not repeated, and an opened object stays opened (a map that
+    # still shows it closed is only stale).
+    tried_objects = {r.action.target_id for r in history if r.action.name in ("go_to_and_open", "close")}
     visited = [r.action.point for r in history if r.action.name == "explore" and r.action.point is not None]
     out: list[Candidate] = []
     for f in sg.frontiers:
@@ -54,14 +55,14 @@ def candidates(sg: SceneGraph, history: Sequence[StepRecord], params: RegionPara
                      point=(float(f.point[0]), float(f.point[1])))
         out.append(Candidate(act, act.point, True))  # type: ignore[arg-type]
     for o in sorted(sg.objects.values(), key=lambda o: o.instance_id):
-        if not (o.openable and o.state == "closed") or o.instance_id in failed_objects:
+        if not (o.openable and o.state == "closed") or o.instance_id in tried_objects:
             continue
         xy = (float(o.position[0]), float(o.position[1]))
         act = Action(name="go_to_and_open", room=room_label(sg, o.room_id), object=o.category,
                      target_id=o.instance_id, point=xy)
         out.append(Candidate(act, xy, False))
     for d in sorted(sg.doors.values(), key=lambda d: d.instance_id):
-        if d.instance_id in sg.objects or d.state != "closed" or d.instance_id in failed_objects:
+        if d.instance_id in sg.objects or d.state != "closed" or d.instance_id in tried_objects:
             continue
         xy = (float(d.position[0]), float(d.position[1]))
         room = d.rooms[0] if d.rooms else None

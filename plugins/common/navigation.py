@@ -4,7 +4,9 @@ Cost map (METHOD.md "Skills"): free cells cost 1 per cell, unexplored cells
 ``unexplored_cost``, cells within ``inflation_radius`` of an occupied cell
 ``inflation_cost`` (very expensive, not forbidden: a narrow doorway must stay passable),
 a linear extra up to ``margin_cost`` within ``margin`` beyond that (paths keep to the
-middle of corridors), and occupied cells are impassable (``inf``).
+middle of corridors). Occupied cells, and cells closer than ``lethal_radius`` to one (the
+base would surely collide there: robot radius less a cell of discretisation slack), are
+impassable (``inf``).
 
 Two searches on that cost map, from libraries:
 
@@ -30,7 +32,8 @@ class CostParams:
     """Weights of the navigation cost map (per cell; free = 1). Distances in metres."""
 
     unexplored_cost: float = 5.0
-    inflation_radius: float = 0.3
+    lethal_radius: float = 0.18
+    inflation_radius: float = 0.35
     inflation_cost: float = 100.0
     margin: float = 0.3
     margin_cost: float = 4.0
@@ -72,7 +75,7 @@ def build_cost_map(occupancy: np.ndarray, frame: GridFrame, params: CostParams =
         w[near] += (params.margin_cost * frac).astype(np.float32)
     inflated = clearance < params.inflation_radius
     w[inflated] = np.maximum(w[inflated], np.float32(params.inflation_cost))  # never cheaper than unexplored
-    w[occupied] = np.inf
+    w[occupied | (clearance < params.lethal_radius)] = np.inf
     return CostMap(weights=w, clearance=clearance, frame=frame, params=params)
 
 
@@ -209,11 +212,13 @@ def goal_region(cost: CostMap, occupancy: np.ndarray, target_xy: tuple[float, fl
 
 def shortcut(cells: np.ndarray, cost: CostMap) -> np.ndarray:
     """Waypoint cells of a path with straight shortcuts ("string pulling"): a shortcut is
-    taken only if every cell it crosses is passable and no costlier than the worst cell of
-    the stretch it replaces, so it never cuts a corner the planner avoided."""
+    taken only if every cell it crosses is passable, no costlier than the worst cell of the
+    stretch it replaces and no closer to an obstacle than that stretch comes, so it never
+    cuts a corner the planner avoided."""
     if len(cells) <= 2:
         return cells
     w = cost.weights
+    clear = cost.clearance
     out = [0]
     i = 0
     n = len(cells)
@@ -222,7 +227,9 @@ def shortcut(cells: np.ndarray, cost: CostMap) -> np.ndarray:
         while j + 1 < n:
             seg = segment_cells(cells[i], cells[j + 1])
             ws = w[seg[:, 0], seg[:, 1]]
-            if not (np.all(np.isfinite(ws)) and ws.max() <= w[cells[i:j + 2, 0], cells[i:j + 2, 1]].max()):
+            stretch = cells[i:j + 2]
+            if not (np.all(np.isfinite(ws)) and ws.max() <= w[stretch[:, 0], stretch[:, 1]].max()
+                    and clear[seg[:, 0], seg[:, 1]].min() >= clear[stretch[:, 0], stretch[:, 1]].min()):
                 break
             j += 1
         out.append(j)
@@ -309,3 +316,19 @@ def point_region(cost: CostMap, point: tuple[float, float], radius: float) -> np
         cells = cells[roomy]
     mask[cells[:, 0], cells[:, 1]] = True
     return mask
+
+
+def unexplored_near(state: MapState, point: tuple[float, float], radius: float) -> bool:
+    """Whether any unexplored cell lies within ``radius`` of ``point`` (a frontier that is
+    still open)."""
+    frame = state.frame
+    r = int(math.ceil(radius / frame.cell_size))
+    c = frame.to_cell(point)
+    i0, j0 = max(0, c[0] - r), max(0, c[1] - r)
+    window = state.occupancy[i0:c[0] + r + 1, j0:c[1] + r + 1]
+    if window.size == 0:
+        return True  # outside the grid: nothing known there
+    cells = np.argwhere(window == UNEXPLORED) + [i0, j0]
+    if len(cells) == 0:
+        return False
+    return bool((np.linalg.norm(frame.to_world(cells) - np.asarray(point), axis=1) <= radius).any())

@@ -41,10 +41,13 @@ class DefaultSkillsConfig(StageConfig):
     door_cone_deg: float = 50.0  # doors: stand within this angle of the door's normal
     front_cone_deg: float = 60.0  # containers: stand within this angle of the side it was seen from
     door_step_through: float = 1.0  # after opening a door, drive this far past it
-    frontier_radius: float = 0.4  # explore ends within this distance of the frontier point
+    frontier_radius: float = 0.4  # explore ends within this distance of the frontier point ...
+    frontier_seen_radius: float = 0.5  # ... or once no unexplored cell is left this close to it
     max_replans: int = 15  # re-plans per skill (path blocked in the map or a collision) before it gives up
+    robot_radius: float = 0.25  # base radius: a collision is recorded this far ahead of the centre
     unexplored_cost: float = 5.0
-    inflation_radius: float = 0.3  # cells nearer an obstacle are inflated (robot radius + slack)
+    lethal_radius: float = 0.18  # cells nearer an obstacle are impassable (robot radius - a cell)
+    inflation_radius: float = 0.35  # cells nearer an obstacle are inflated (robot radius + slack)
     inflation_cost: float = 100.0
     margin: float = 0.3  # extra clearance with a cost falling linearly to 0
     margin_cost: float = 4.0
@@ -59,6 +62,9 @@ class DefaultSkills:
         self.cost_params = nav.CostParams.from_config(config)
         self.motion: Motion | None = None
         self.episode: EpisodeSpec | None = None
+        # World (x, y) where the base collided with something the map does not show (an
+        # unseen door leaf beside the robot): impassable for the rest of the episode.
+        self.bumps: list[tuple[float, float]] = []
 
     # -- protocol ---------------------------------------------------------------------------
     def reset(self, episode: EpisodeSpec) -> SkillResult:
@@ -66,6 +72,7 @@ class DefaultSkills:
         mapper = self.context.stage("mapper")
         self.motion = Motion(sim, mapper, self.cfg.step_size, self.cfg.turn_step_deg, self.cfg.observe_every)
         self.episode = episode
+        self.bumps = []
         log = self.motion.start()
         self.motion.observe()
         if self.cfg.look_around:
@@ -131,6 +138,10 @@ class DefaultSkills:
         motion = self.motion
         assert motion is not None
         done, reason = (motion.sim.open if opening else motion.sim.close)(iid)
+        if not done and ("already open" in reason if opening else "already closed" in reason):
+            motion.mapper.forget_instance(iid)  # the map's state was stale: look again
+            motion.observe()
+            return "success", f"the {category} was already {'open' if opening else 'closed'}"
         motion.interact(self.cfg.interaction_steps)
         if not done:
             motion.observe()
@@ -150,10 +161,22 @@ class DefaultSkills:
         if isinstance(point, str):
             return "invalid_argument", point
         radius = float(self.cfg.frontier_radius)
-        ok, why = self._go(lambda st, cost: nav.point_region(cost, point, radius), "the frontier",
-                           face=None)
+        seen_r = float(self.cfg.frontier_seen_radius)
+        explored = {"early": False}
+
+        def resolved(state: MapState) -> bool:
+            done = not nav.unexplored_near(state, point, seen_r)
+            explored["early"] |= done
+            return done
+
+        if resolved(self.motion.mapper.state):  # type: ignore[union-attr]
+            return "invalid_argument", "that frontier is already explored"
+        ok, why = self._go(lambda st, cost: [nav.point_region(cost, point, radius)], "the frontier",
+                           face=None, resolved=resolved)
         if not ok:
             return "failure", why
+        if explored["early"]:
+            return "success", "explored the frontier on the way"
         self._face_unexplored()
         return "success", "reached the frontier"
 
@@ -213,9 +236,8 @@ class DefaultSkills:
             fp = seen.footprint if seen is not None else None
             full = nav.object_region(cost, state.occupancy, tuple(xy), radius, fp, min_distance)
             if cone is None or not full.any():
-                return full
-            narrow = nav.restrict_to_cone(full, state.frame, tuple(xy), cone, cone_deg, one_sided)
-            return narrow if narrow.any() else full
+                return [full]
+            return [nav.restrict_to_cone(full, state.frame, tuple(xy), cone, cone_deg, one_sided), full]
 
         ok, why = self._go(region, "the object", face=xy)
         return ok, why
@@ -233,7 +255,7 @@ class DefaultSkills:
         else:
             side = float(np.sign(np.dot(np.array(pose.xy) - centre, normal)) or 1.0)
         goal = tuple(centre - side * normal * float(self.cfg.door_step_through))
-        return self._go(lambda st, cost: nav.point_region(cost, goal, float(self.cfg.frontier_radius)),
+        return self._go(lambda st, cost: [nav.point_region(cost, goal, float(self.cfg.frontier_radius))],
                         "the far side of the door", face=None)
 
     def _face_unexplored(self) -> None:
@@ -255,48 +277,47 @@ class DefaultSkills:
             motion.turn_to(math.atan2(d[1], d[0]))
             motion.observe()
 
-    def _go(self, make_region, what: str, face) -> tuple[bool, str]:
-        """Plan into ``make_region(state, cost)`` and drive there, re-planning when the map
-        shows the path blocked or a move collides. Faces ``face`` (world x, y) on arrival."""
+    def _go(self, make_regions, what: str, face, resolved=None) -> tuple[bool, str]:
+        """Drive into the first reachable of ``make_regions(state, cost)`` (boolean masks in
+        order of preference), re-planning when the map shows the path blocked or a move
+        collides. ``resolved(state)``, checked at every frame, ends the drive early with
+        success (e.g. a frontier that has been seen into). Faces ``face`` on arrival."""
         motion = self.motion
         assert motion is not None
-        bumps: list[tuple[float, float]] = []  # where moves collided: impassable for this skill
+        bumps = self.bumps
+        why = f"no path to {what}"
         for _ in range(int(self.cfg.max_replans) + 1):
             state = motion.mapper.state
+            if resolved is not None and resolved(state):
+                return True, ""
             cost = nav.cost_map_of(state, self.cost_params)
             self._add_bumps(cost, bumps)
-            region = make_region(state, cost)
-            if not region.any():
+            regions = [r for r in make_regions(state, cost) if r.any()]
+            if not regions:
                 return False, f"no free place to stand near {what}"
             start = tuple(state.frame.to_cell(motion.pose.xy))
-            if state.frame.contains(np.array(start)) and region[start]:
+            if state.frame.contains(np.array(start)) and any(r[start] for r in regions):
                 if face is not None:
                     self._face(face)
                 return True, ""
-            found = nav.path_to_region(cost, start, region)
+            found = None
+            for region in regions:
+                found = nav.path_to_region(cost, start, region)
+                if found is not None:
+                    break
             if found is None:
                 return False, f"no path to {what}"
             cells, _ = found
             points = state.frame.to_world(nav.shortcut(cells, cost)[1:])
-            outcome = self._follow(points)
-            if outcome == "blocked":
+            outcome = self._follow(points, resolved)
+            if outcome == "resolved":
+                return True, ""
+            if outcome == "blocked":  # something unmapped touches the base's front edge
                 p = motion.pose
-                ahead = motion.step_size * 1.5
-                if points.size:
-                    d = points[0] - np.array(p.xy)
-                    yaw = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-6 else p.yaw
-                else:
-                    yaw = p.yaw
-                bumps.append((p.x + ahead * math.cos(yaw), p.y + ahead * math.sin(yaw)))
-        state = motion.mapper.state
-        cost = nav.cost_map_of(state, self.cost_params)
-        region = make_region(state, cost)
-        start = tuple(state.frame.to_cell(motion.pose.xy))
-        if state.frame.contains(np.array(start)) and region.any() and region[start]:
-            if face is not None:
-                self._face(face)
-            return True, ""
-        return False, f"could not reach {what} after {self.cfg.max_replans} re-plans"
+                ahead = float(self.cfg.robot_radius) + motion.step_size
+                bumps.append((p.x + ahead * math.cos(p.yaw), p.y + ahead * math.sin(p.yaw)))
+                why = f"could not reach {what}: the way is blocked"
+        return False, f"{why} after {self.cfg.max_replans} re-plans"
 
     def _add_bumps(self, cost: nav.CostMap, bumps: list[tuple[float, float]]) -> None:
         if not bumps:
@@ -306,28 +327,35 @@ class DefaultSkills:
         for ci, cj in cells:
             i0, j0 = max(0, ci - r), max(0, cj - r)
             cost.weights[i0:ci + r + 1, j0:cj + r + 1] = np.inf
+            cost.clearance[i0:ci + r + 1, j0:cj + r + 1] = 0.0
 
-    def _follow(self, points: np.ndarray) -> str:
-        """Drive through world waypoints; interrupt when the map shows the rest blocked."""
+    def _follow(self, points: np.ndarray, resolved=None) -> str:
+        """Drive through world waypoints: ``"arrived"``, ``"blocked"``, ``"interrupted"``
+        (the map shows the rest of the path blocked) or ``"resolved"``."""
         motion = self.motion
         assert motion is not None
         remaining = [np.asarray(p) for p in points]
+        flag = {"resolved": False}
 
-        def blocked_ahead() -> bool:
+        def check() -> bool:
             state = motion.mapper.state
+            if resolved is not None and resolved(state):
+                flag["resolved"] = True
+                return True
             here = np.array(motion.pose.xy)
             chain = [here] + remaining
             cells = [nav.segment_cells(*state.frame.to_cell(np.stack([a, b]))) for a, b in zip(chain, chain[1:])]
             if not cells:
                 return False
             c = np.concatenate(cells)
-            inside = state.frame.contains(c)
-            c = c[inside]
+            c = c[state.frame.contains(c)]
             hit = state.occupancy[c[:, 0], c[:, 1]] == OCCUPIED
             return bool(hit[1:].any())  # the robot's own cell never blocks
 
         while remaining:
-            outcome = motion.drive_to(remaining[0], on_frame=blocked_ahead)
+            outcome = motion.drive_to(remaining[0], on_frame=check)
+            if flag["resolved"]:
+                return "resolved"
             if outcome != "arrived":
                 return outcome
             remaining.pop(0)

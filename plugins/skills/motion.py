@@ -72,8 +72,9 @@ class Motion:
             return True
         return False
 
-    def turn_to(self, yaw: float, on_frame=None) -> bool:
-        """Turn in place to ``yaw`` in increments; False if a turn collided (stops there)."""
+    def turn_to(self, yaw: float, on_frame=None) -> str:
+        """Turn in place to ``yaw`` in increments: ``"arrived"``, ``"blocked"`` (a turn
+        collided; it stops there) or ``"interrupted"`` (``on_frame()`` said so after a frame)."""
         pose = self.pose
         delta = wrap_angle(yaw - pose.yaw)
         n = int(math.ceil(abs(delta) / self.turn_step - 1e-9))
@@ -81,10 +82,10 @@ class Motion:
             new = Pose2D(pose.x, pose.y, wrap_angle(pose.yaw + delta * k / n))
             if not self.sim.set_robot_pose(new, check_collision=True):
                 self.observe()
-                return False
+                return "blocked"
             if self._stepped() and on_frame is not None and on_frame():
-                return True
-        return True
+                return "interrupted"
+        return "arrived"
 
     def turn_full(self) -> None:
         """A full turn on the spot (the look-around), observing along the way."""
@@ -109,8 +110,10 @@ class Motion:
         if dist < 1e-6:
             return "arrived"
         yaw = math.atan2(d[1], d[0])
-        if abs(wrap_angle(yaw - pose.yaw)) > 1e-6 and not self.turn_to(yaw, on_frame):
-            return "blocked"
+        if abs(wrap_angle(yaw - pose.yaw)) > 1e-6:
+            turned = self.turn_to(yaw, on_frame)
+            if turned != "arrived":
+                return turned
         n = int(math.ceil(dist / self.step_size - 1e-9))
         x0, y0 = pose.x, pose.y
         for k in range(1, n + 1):
