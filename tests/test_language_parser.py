@@ -29,6 +29,8 @@ def cmd(text: str):
     ("`go_to_and_open('kitchen', 'closed cabinet')`", "go_to_and_open", 21),
     ("goToAndOpen(kitchen, fridge)", "go_to_and_open", 20),
     ("close(living_room, opened dresser)", "close", 32),
+    ("close(hallway, door)", "close", 100),  # the open one, though closed doors are nearer
+    ("go_to_and_open(hallway, door)", "go_to_and_open", 101),  # the nearest closed one
     ("navigate(bedroom, bed)", "navigate", 40),  # "bedroom" = bedroom-1 or -2: nearest bed
     ("navigate(Bedroom 2, bed)", "navigate", 50),
     ("navigate(bedroom-1, chairs)", "navigate", 43),  # the nearer chair
@@ -160,3 +162,60 @@ def test_grammar_compiles_in_llama_cpp():
     for sg in (L.apartment(), L.start_scene()):
         for fuzzy in (False, True):
             LlamaGrammar.from_string(build_grammar(sg, fuzzy=fuzzy), verbose=False)
+
+
+def test_explore_passes_over_a_frontier_the_robot_stands_on():
+    from momallm_pipeline.data import FrontierNode, Pose2D, RobotState
+
+    sg = L.apartment()
+    sg.robot = RobotState(Pose2D(0.0, 5.3), 2)  # on the living room's leading-out frontier 0
+    sg.frontiers.append(FrontierNode(9, "leading_out", 2, (0.0, 1.5), size=3))
+    assert parse_action("Command: explore(living room)", sg).target_id == 9
+    assert parse_action("Command: explore(living room)", sg, explore_skip_radius=0.0).target_id == 0
+    sg.frontiers = [f for f in sg.frontiers if f.frontier_id != 9]
+    assert parse_action("Command: explore(living room)", sg).target_id == 0  # the only one: still taken
+
+
+def _expand(grammar: str, symbol: str = "root") -> list[str]:
+    """Every string a literal-only GBNF grammar (as build_grammar writes with text_chars=0)
+    admits: rules of quoted literals, rule names, parentheses and |."""
+    rules = dict(line.split(" ::= ", 1) for line in grammar.strip().splitlines())
+    tokens_of = lambda body: re.findall(r'"(?:[^"\\]|\\.)*"|[()|]|[A-Za-z0-9-]+', body)  # noqa: E731
+
+    def alternatives(tokens, k):
+        """Parse alternatives from tokens[k:], up to a closing parenthesis: (strings, next k)."""
+        out, seq = [], [""]
+        while k < len(tokens) and tokens[k] != ")":
+            t = tokens[k]
+            if t == "|":
+                out += seq
+                seq, k = [""], k + 1
+                continue
+            if t == "(":
+                part, k = alternatives(tokens, k + 1)
+                k += 1
+            elif t.startswith('"'):
+                part, k = [t[1:-1].replace('\\"', '"').replace("\\\\", "\\")], k + 1
+            else:
+                part, k = expand(t), k + 1
+            seq = [a + b for a in seq for b in part]
+        return out + seq, k
+
+    def expand(name):
+        return alternatives(tokens_of(rules[name]), 0)[0]
+
+    return expand(symbol)
+
+
+@pytest.mark.parametrize("scene, fuzzy", [(L.apartment, False), (L.apartment, True), (L.start_scene, False),
+                                          (lambda: L.resegmented(L.apartment()), False)])
+def test_every_command_the_grammar_admits_resolves_to_a_valid_action(scene, fuzzy):
+    sg = scene()
+    replies = _expand(build_grammar(sg, text_chars=0, fuzzy=fuzzy))
+    assert len(replies) > 10 and all(r.startswith("Command: ") for r in replies)
+    for reply in replies:
+        action = parse_action(reply, sg)
+        assert action.invalid_reason is None, (reply, action.invalid_reason)
+        assert action.name in ACTION_NAMES
+        if action.name not in ("done",):
+            assert action.target_id is not None

@@ -8,4 +8,5 @@ repeat_limit: 3                  # the same command (same target and point) this
 max_high_level_steps: null       # decision cap; null: task.max_high_level_steps
 continue_conversation: true      # infeasible command: reply in the same conversation (false: fresh query)
 grammar: true                    # pass a GBNF grammar of the graph's names (llm=local decodes under it)
-grammar_text_chars: 120          # characters allowed in the Analysis and Reasoning lines under the grammar
+grammar_text_chars: 120          # characters allowed in the Analysis and Reasoning lines under the grammar (0: command only)
+explore_skip_radius: 0.5         # m; explore passes over frontiers this close to the robot while the room has others

@@ -11,6 +11,7 @@ does not match gives an Action with ``invalid_reason`` set, which the skills ans
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 
@@ -233,8 +234,12 @@ def _invalid(name: str, reason: str, raw: str, room: str | None = None, obj: str
     return Action(name=name, room=room, object=obj, invalid_reason=reason, raw=raw)
 
 
-def resolve(call: RawCall | None, reply: str, sg: SceneGraph, bins: st.DistanceBins | None = None) -> Action:
-    """The Action a parsed call means in ``sg`` (see the module docstring)."""
+def resolve(call: RawCall | None, reply: str, sg: SceneGraph, bins: st.DistanceBins | None = None,
+            explore_skip_radius: float = 0.5) -> Action:
+    """The Action a parsed call means in ``sg`` (see the module docstring). ``explore`` goes
+    to the room's nearest leading-out frontier, else its nearest within-room one, passing
+    over frontiers closer than ``explore_skip_radius`` metres to the robot while there are
+    others (standing on a frontier that is still one, going there again would do nothing)."""
     matcher = SceneMatcher(sg, bins)
     raw = _raw_text(call, reply)
     if call is None:
@@ -251,7 +256,7 @@ def resolve(call: RawCall | None, reply: str, sg: SceneGraph, bins: st.DistanceB
     room_text = call.args[0]
     rooms = matcher.rooms_named(room_text)
     if call.name == "explore":
-        return _resolve_explore(call, matcher, rooms, raw)
+        return _resolve_explore(call, matcher, rooms, raw, explore_skip_radius)
     obj_text = call.args[1]
     query = object_query(obj_text, matcher.bins)
     if not rooms:
@@ -266,6 +271,10 @@ def resolve(call: RawCall | None, reply: str, sg: SceneGraph, bins: st.DistanceB
         hint = f"; it is in: {names}" if names else ""
         return _invalid(call.name, f"no {obj_text!r} in {st.room_name(sg.rooms[rooms[0]].label)}{hint}",
                         raw, room_text, obj_text)
+    if query.state is None:  # "close(hallway, door)" means an open door, "go_to_and_open" a closed one
+        wanted = {"close": lambda o: o.state == "open", "go_to_and_open": lambda o: o.state != "open"}.get(call.name)
+        if wanted is not None:
+            hits = [o for o in hits if wanted(o)] or hits
     obj = matcher.nearest(hits)
     room_label = st.room_name(sg.rooms[obj.room_id].label)
     name = st.category_name(obj.category)
@@ -278,13 +287,18 @@ def resolve(call: RawCall | None, reply: str, sg: SceneGraph, bins: st.DistanceB
     return Action(call.name, room_label, name, obj.instance_id, st.object_xy(obj), raw=raw)
 
 
-def _resolve_explore(call: RawCall, matcher: SceneMatcher, rooms: list[int], raw: str) -> Action:
+def _resolve_explore(call: RawCall, matcher: SceneMatcher, rooms: list[int], raw: str,
+                     skip_radius: float) -> Action:
     sg = matcher.sg
     room_text = call.args[0]
     if not rooms:
         return _invalid("explore", f"no room named {room_text!r}; rooms are: {matcher.room_list()}", raw, room_text)
+    rx, ry = st.robot_xy(sg)
+    here = [f for r in rooms for f in sg.frontiers_in(r)]
+    away = [f for f in here if math.hypot(f.point[0] - rx, f.point[1] - ry) >= skip_radius]
+    pool = away or here
     for kind in ("leading_out", "within_room"):
-        frontiers = [f for r in rooms for f in sg.frontiers_in(r, kind)]
+        frontiers = [f for f in pool if f.kind == kind]
         if frontiers:
             f = min(frontiers, key=lambda f: (matcher.distance(f.point), f.frontier_id))
             return Action("explore", st.room_name(sg.rooms[f.room_id].label), None, f.frontier_id,
@@ -312,6 +326,7 @@ def _resolve_done(call: RawCall, matcher: SceneMatcher, raw: str) -> Action:
                   obj.instance_id, st.object_xy(obj), raw=raw)
 
 
-def parse_action(reply: str, sg: SceneGraph, bins: st.DistanceBins | None = None) -> Action:
+def parse_action(reply: str, sg: SceneGraph, bins: st.DistanceBins | None = None,
+                 explore_skip_radius: float = 0.5) -> Action:
     """Reply text -> grounded Action (never raises on any text)."""
-    return resolve(extract_call(reply), reply, sg, bins)
+    return resolve(extract_call(reply), reply, sg, bins, explore_skip_radius)

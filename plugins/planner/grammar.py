@@ -34,10 +34,11 @@ def _object_names(objs) -> list[str]:
 
 def build_grammar(sg: SceneGraph, *, text_chars: int = 120, fuzzy: bool = False) -> str:
     """The grammar of one decision. ``text_chars`` bounds the Analysis and Reasoning lines
-    (so a small model cannot ramble past its token budget before the command); ``fuzzy``
-    lets ``done`` name the chosen object."""
-    if text_chars < 1:
-        raise UserError(f"grammar text_chars must be >= 1, got {text_chars}")
+    (so a small model cannot ramble past its token budget before the command); 0 leaves
+    them out and admits the command line alone (fewer tokens to decode, for small local
+    models). ``fuzzy`` lets ``done`` name the chosen object."""
+    if text_chars < 0:
+        raise UserError(f"grammar text_chars must be >= 0, got {text_chars}")
     rules: list[str] = []
     by_action: dict[str, list[str]] = {"navigate": [], "go_to_and_open": [], "close": []}
     explore_rooms: list[str] = []
@@ -67,9 +68,10 @@ def build_grammar(sg: SceneGraph, *, text_chars: int = 120, fuzzy: bool = False)
             commands.append(f'"{action}(" {arg_rule} ")"')
     if explore_rooms:
         commands.append(f'"explore(" ({_alternatives(explore_rooms)}) ")"')
-    head = [
-        'root ::= "Analysis: " text "\\nReasoning: " text "\\nCommand: " command',
-        f"text ::= [^\\n]{{1,{int(text_chars)}}}",
-        "command ::= " + " | ".join(commands),
-    ]
+    if text_chars > 0:
+        head = ['root ::= "Analysis: " text "\\nReasoning: " text "\\nCommand: " command',
+                f"text ::= [^\\n]{{1,{int(text_chars)}}}"]
+    else:
+        head = ['root ::= "Command: " command']
+    head.append("command ::= " + " | ".join(commands))
     return "\n".join(head + rules) + "\n"

@@ -41,7 +41,9 @@ class MomaLLMConfig(StageConfig):
     answer an infeasible command inside the same conversation (off: always a fresh query;
     an ablation). ``grammar``: pass a GBNF grammar of the current graph's names (backends
     that cannot constrain ignore it). ``grammar_text_chars``: length bound of the Analysis
-    and Reasoning lines under the grammar (characters)."""
+    and Reasoning lines under the grammar (characters; 0: the grammar admits the command line
+    alone, which halves a small local model's decoding time). ``explore_skip_radius`` (m): explore
+    passes over frontiers this close to the robot while the room has others."""
 
     impl: str = "moma_llm"
     max_failures_without_change: int = 5
@@ -50,6 +52,7 @@ class MomaLLMConfig(StageConfig):
     continue_conversation: bool = True
     grammar: bool = True
     grammar_text_chars: int = 120
+    explore_skip_radius: float = 0.5
 
 
 def nothing_ran(result: SkillResult) -> bool:
@@ -153,7 +156,7 @@ class MomaLLMPlanner:
 
         from momallm_pipeline_plugins.planner.action_parser import parse_action
 
-        action = parse_action(reply.text, scene_graph, self.bins)
+        action = parse_action(reply.text, scene_graph, self.bins, float(self.config.explore_skip_radius))
         if action.invalid_reason is not None:
             self._infeasible += 1
         if action.name == "done":
