@@ -20,8 +20,8 @@ frontier_seen_radius: 0.5   # ... or as soon as no unexplored cell is left this 
 max_replans: 15             # re-plans per skill (path blocked in the map, or a collision) before giving up
 robot_radius: 0.25          # base radius: where a collision is recorded ahead of the centre
 unexplored_cost: 5.0        # cost of an unexplored cell
-lethal_radius: 0.18         # cells closer than this to an obstacle are impassable (robot radius - a cell)
-inflation_radius: 0.35      # cells closer than this to an obstacle are inflated
+lethal_radius: 0.28         # cells closer than this to an obstacle are impassable (robot radius + half a cell)
+inflation_radius: 0.4       # cells closer than this to an obstacle are inflated
 inflation_cost: 100.0       # cost of an inflated cell (very expensive, still passable)
 margin: 0.3                 # beyond the inflation, extra clearance cost over this width ...
 margin_cost: 4.0            # ... falling linearly from this value to 0

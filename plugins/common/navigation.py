@@ -5,8 +5,9 @@ Cost map (METHOD.md "Skills"): free cells cost 1 per cell, unexplored cells
 ``inflation_cost`` (very expensive, not forbidden: a narrow doorway must stay passable),
 a linear extra up to ``margin_cost`` within ``margin`` beyond that (paths keep to the
 middle of corridors). Occupied cells, and cells closer than ``lethal_radius`` to one (the
-base would surely collide there: robot radius less a cell of discretisation slack), are
-impassable (``inf``).
+base would collide there: the robot radius plus half a cell, since a cell's distance is
+measured between cell centres), are impassable (``inf``); the robot may still plan out of
+that zone when it stands in it.
 
 Two searches on that cost map, from libraries:
 
@@ -32,8 +33,8 @@ class CostParams:
     """Weights of the navigation cost map (per cell; free = 1). Distances in metres."""
 
     unexplored_cost: float = 5.0
-    lethal_radius: float = 0.18
-    inflation_radius: float = 0.35
+    lethal_radius: float = 0.28
+    inflation_radius: float = 0.4
     inflation_cost: float = 100.0
     margin: float = 0.3
     margin_cost: float = 4.0
@@ -83,15 +84,26 @@ def cost_map_of(state: MapState, params: CostParams = CostParams()) -> CostMap:
     return build_cost_map(state.occupancy, state.frame, params)
 
 
-def _with_passable(weights: np.ndarray, cells: list[tuple[int, int]]) -> np.ndarray:
-    """A copy of ``weights`` in which the given cells are passable (the robot's own cell may
-    be mapped as inflated or even occupied by noise; a path must still start there)."""
-    w = weights
+def _with_passable(cost: CostMap, cells: list[tuple[int, int]], escape: int = 2) -> np.ndarray:
+    """A copy of the weights in which the given cells, and the lethal-zone cells within
+    ``escape`` cells of them, are passable (at the inflated cost). The robot may stand where
+    the map puts it a little too close to an obstacle; it must still be able to plan its way
+    out. Occupied cells (clearance 0) stay impassable."""
+    w = cost.weights
+    copied = False
+    nx, ny = w.shape
     for i, j in cells:
-        if not np.isfinite(w[i, j]):
-            if w is weights:
-                w = weights.copy()
-            w[i, j] = weights.dtype.type(1.0)
+        i0, i1 = max(0, i - escape), min(nx, i + escape + 1)
+        j0, j1 = max(0, j - escape), min(ny, j + escape + 1)
+        block = w[i0:i1, j0:j1]
+        fix = ~np.isfinite(block) & (cost.clearance[i0:i1, j0:j1] > 0)
+        if not np.isfinite(w[i, j]) or fix.any():
+            if not copied:
+                w = w.copy()
+                copied = True
+            w[i0:i1, j0:j1][fix] = np.float32(cost.params.inflation_cost)
+            w[i, j] = np.float32(min(float(w[i, j]), cost.params.inflation_cost)) if np.isfinite(w[i, j]) \
+                else np.float32(cost.params.inflation_cost)
     return w
 
 
@@ -101,7 +113,12 @@ def astar(cost: CostMap, start: tuple[int, int], goal: tuple[int, int]) -> np.nd
 
     if not (cost.frame.contains(np.array(start)) and cost.frame.contains(np.array(goal))):
         return None
-    w = _with_passable(cost.weights, [tuple(start), tuple(goal)])
+    if cost.clearance[tuple(goal)] <= 0:
+        return None  # the goal is an obstacle
+    w = _with_passable(cost, [tuple(start)])
+    if not np.isfinite(w[tuple(goal)]):  # a goal in the lethal zone is reachable, at a price
+        w = w.copy() if w is cost.weights else w
+        w[tuple(goal)] = np.float32(cost.params.inflation_cost)
     path = pyastar2d.astar_path(w, tuple(map(int, start)), tuple(map(int, goal)), allow_diagonal=True)
     return None if path is None else np.asarray(path, dtype=int)
 
@@ -111,7 +128,7 @@ def cost_field(cost: CostMap, start: tuple[int, int]):
     MCP object for traceback."""
     from skimage.graph import MCP_Geometric
 
-    w = _with_passable(cost.weights, [tuple(start)]).astype(np.float64)
+    w = _with_passable(cost, [tuple(start)]).astype(np.float64)
     mcp = MCP_Geometric(w, fully_connected=True)
     field, _ = mcp.find_costs([tuple(map(int, start))])
     return field, mcp
@@ -127,7 +144,7 @@ def path_to_region(cost: CostMap, start: tuple[int, int], region: np.ndarray) ->
         return None
     if region[tuple(start)]:
         return np.array([start], dtype=int), 0.0
-    w = _with_passable(cost.weights, [tuple(start)]).astype(np.float64)
+    w = _with_passable(cost, [tuple(start)]).astype(np.float64)
     mcp = MCP_Geometric(w, fully_connected=True)
     field, _ = mcp.find_costs([tuple(map(int, start))], ends=[tuple(e) for e in ends], find_all_ends=False)
     reached = field[ends[:, 0], ends[:, 1]]

@@ -32,8 +32,8 @@ class GreedyConfig(StageConfig):
     interact_radius: float = 1.4
     interact_min_distance: float = 0.8
     unexplored_cost: float = 5.0
-    lethal_radius: float = 0.18
-    inflation_radius: float = 0.35
+    lethal_radius: float = 0.28
+    inflation_radius: float = 0.4
     inflation_cost: float = 100.0
     margin: float = 0.3
     margin_cost: float = 4.0

@@ -46,8 +46,8 @@ class DefaultSkillsConfig(StageConfig):
     max_replans: int = 15  # re-plans per skill (path blocked in the map or a collision) before it gives up
     robot_radius: float = 0.25  # base radius: a collision is recorded this far ahead of the centre
     unexplored_cost: float = 5.0
-    lethal_radius: float = 0.18  # cells nearer an obstacle are impassable (robot radius - a cell)
-    inflation_radius: float = 0.35  # cells nearer an obstacle are inflated (robot radius + slack)
+    lethal_radius: float = 0.28  # cells nearer an obstacle are impassable (robot radius + half a cell)
+    inflation_radius: float = 0.4  # cells nearer an obstacle are inflated (very expensive)
     inflation_cost: float = 100.0
     margin: float = 0.3  # extra clearance with a cost falling linearly to 0
     margin_cost: float = 4.0

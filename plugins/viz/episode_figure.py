@@ -107,12 +107,17 @@ def draw_episode(path: Path, episode, result, map_state, ground_truth, steps: li
         ax.plot(targets[:, 0], targets[:, 1], "*", ms=18, color="#e31a1c", mec="k", label=f"{episode.target} (true)")
 
     lines = []
+    placed: list[tuple[float, float]] = []
     for n, (step, call, status, end, point) in enumerate(steps, 1):
         colour = STATUS_COLOURS.get(status, "k")
         if point is not None:
             ax.plot([end[0], point[0]], [end[1], point[1]], ":", color=colour, lw=1)
-        ax.plot(end[0], end[1], "o", ms=13, color=colour, mec="k", alpha=0.85)
-        ax.annotate(str(n), end, ha="center", va="center", fontsize=7, color="k", weight="bold")
+        # Actions that end where an earlier one did are fanned out so each number stays legible.
+        same = sum(1 for p in placed if np.hypot(p[0] - end[0], p[1] - end[1]) < 0.2)
+        placed.append(end)
+        at = (end[0] + 0.22 * same, end[1] + 0.22 * same)
+        ax.plot(at[0], at[1], "o", ms=13, color=colour, mec="k", alpha=0.85)
+        ax.annotate(str(n), at, ha="center", va="center", fontsize=7, color="k", weight="bold")
         lines.append(f"{n:>2}. {call}  [{status}]")
     if not steps:  # steps were not recorded (e.g. figure drawn outside a run): use the record
         lines = [f"{n:>2}. {a['call']}  [{a['result']}]" for n, a in enumerate(result.actions, 1)]
