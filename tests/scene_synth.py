@@ -35,9 +35,14 @@ class SynthApartment:
         x, y = self.frame.to_world(np.array([i, j], dtype=float))
         return float(x), float(y)
 
-    def add_door(self, a: int, b: int, at: int, width: int = DOOR_WIDTH, is_open: bool = True) -> int:
+    def add_door(self, a: int, b: int, at: int, width: int = DOOR_WIDTH, is_open: bool = True,
+                 swung: bool = False) -> int:
         """Carve a doorway between rooms ``a`` and ``b`` (adjacent across one wall) centred
-        on cell ``at`` along the wall, and add its door object. Returns the door's id."""
+        on cell ``at`` along the wall, and add its door object. Returns the door's id.
+
+        ``swung``: the open leaf stands at a right angle to the wall in the higher-index
+        room, hinged at the doorway's low end, as a mapper sees it: occupied cells, the
+        door's footprint, and its position at the leaf's centre (off the doorway)."""
         ra, rb = self.rooms[a], self.rooms[b]
         lo = at - width // 2
         if ra[2] <= rb[0] or rb[2] <= ra[0]:  # side by side along i: the wall runs along j
@@ -54,8 +59,18 @@ class SynthApartment:
             centre = (lo + (width - 1) / 2, (j0 + j1 - 1) / 2)
         did = 1000 + len([o for o in self.objects.values() if o.kind == "door"])
         x, y = self.world(*centre)
+        footprint = np.zeros((0, 2), dtype=int)
+        if swung and is_open:
+            if ra[2] <= rb[0] or rb[2] <= ra[0]:
+                i_start = right[0]
+                footprint = np.stack([np.arange(i_start, i_start + width), np.full(width, lo)], 1)
+            else:
+                j_start = high[1]
+                footprint = np.stack([np.full(width, lo), np.arange(j_start, j_start + width)], 1)
+            self.occupancy[footprint[:, 0], footprint[:, 1]] = OCCUPIED
+            x, y = self.world(*footprint.mean(axis=0))
         self.objects[did] = SeenObject(did, "door", "door", (x, y, 1.0), (x, y), 0.0,
-                                       openable=True, is_open=is_open)
+                                       openable=True, is_open=is_open, footprint=footprint)
         if is_open:
             self.links.add((min(a, b), max(a, b)))
         return did

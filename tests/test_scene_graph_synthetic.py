@@ -74,6 +74,43 @@ def test_long_corridor_with_three_doors():
         assert {truth[x] for x in sg.doors[did].rooms} == {0, r}
 
 
+@pytest.mark.parametrize("stacked", [False, True], ids=["wall along j", "wall along i"])
+def test_open_leaf_beside_the_doorway_still_separates_the_rooms(stacked):
+    # A mapper puts an open door at its leaf's centre, half a width into the room: the
+    # doorway is found again from the leaf's footprint.
+    rooms = {0: (4, 4, 40, 64), 1: (4, 66, 40, 110)} if stacked else {0: (4, 4, 54, 64), 1: (56, 4, 110, 64)}
+    apt = apartment(rooms, (44, 114) if stacked else (114, 68))
+    did = apt.add_door(0, 1, 22 if stacked else 34, swung=True)
+    doorway = apt.world(21.5, 64.5) if stacked else apt.world(54.5, 33.5)
+    leaf = apt.objects[did].position
+    assert np.hypot(leaf[0] - doorway[0], leaf[1] - doorway[1]) > 0.5
+    found = DoorDensitySegmenter(OmegaConf.structured(DoorDensityConfig()))._door_points(
+        apt.map_state(), {did: apt.objects[did]})[did]
+    assert np.hypot(found[0] - doorway[0], found[1] - doorway[1]) < 0.1
+    check_rooms_and_links(apt, scene_graph(apt))
+    assert len(scene_graph(apt, door_anchor="position").rooms) != 2, "the leaf's centre is the wrong place"
+
+
+@pytest.mark.parametrize("unseen_wall,leaf_gap", [(True, 0), (False, 1)], ids=["unseen wall row", "leaf off wall"])
+def test_doorway_found_despite_an_unseen_wall_row_or_a_leaf_off_the_wall(unseen_wall, leaf_gap):
+    # As real maps show it: the wall row next to the hinge was never seen (unexplored is
+    # neither wall nor floor), or the leaf stands a cell off the wall face.
+    apt = apartment({0: (4, 4, 54, 64), 1: (56, 4, 110, 64)}, (114, 68))
+    did = apt.add_door(0, 1, 34, swung=True)
+    door = apt.objects[did]
+    occ = apt.occupancy
+    if unseen_wall:
+        occ[55, 20:28] = UNEXPLORED  # one of the two wall rows, beyond the hinge
+    occ[door.footprint[:, 0], door.footprint[:, 1]] = FREE
+    door.footprint = door.footprint + np.array([leaf_gap, 0])
+    occ[door.footprint[:, 0], door.footprint[:, 1]] = OCCUPIED
+    found = DoorDensitySegmenter(OmegaConf.structured(DoorDensityConfig()))._door_points(
+        apt.map_state(), {did: door})[did]
+    doorway = apt.world(54.5, 33.5)
+    assert np.hypot(found[0] - doorway[0], found[1] - doorway[1]) < 0.2  # ~1 sigma; the leaf's gap shows
+    check_rooms_and_links(apt, scene_graph(apt))
+
+
 def test_doors_without_doorways_do_not_link_rooms():
     # A closed door is a wall on the map: the rooms stay apart, the door is an object.
     apt = apartment({0: (4, 4, 54, 64), 1: (56, 4, 110, 64)}, (114, 68))
@@ -192,7 +229,7 @@ def test_empty_map_gives_an_empty_scene_graph():
 
 
 @pytest.mark.parametrize("key,value", [("object_assignment", "closest"), ("door_sigma", 0.0),
-                                       ("cut_threshold", -1.0)])
+                                       ("cut_threshold", -1.0), ("door_anchor", "hinge")])
 def test_bad_config_values_are_refused_with_the_key_named(key, value):
     cfg = OmegaConf.structured(DoorDensityConfig(**{key: value}))
     with pytest.raises(ValueError, match=key):

@@ -11,3 +11,7 @@ node_spacing: 0.6
 min_spur_length: 0.3
 # medial_axis (distance-transform ridges, the GVD) or thin (topological thinning, faster)
 skeleton: medial_axis
+# all (every skeleton piece of at least min_component_length) or largest (the paper: one piece)
+components: all
+# metres of skeleton a piece needs to be kept when components is all
+min_component_length: 1.5

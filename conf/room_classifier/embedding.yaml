@@ -1,4 +1,4 @@
-# Offline zero-shot room types: MiniLM embeddings of each room's object categories.
+# Offline zero-shot room types: MiniLM embeddings of each room's object categories vote.
 defaults:
   - embedding_schema
   - _self_
@@ -17,7 +17,17 @@ room_types:
   - {label: "garage", description: "a garage with a car, a workbench and a tool chest"}
   - {label: "closet", description: "a closet with a wardrobe and shelves of clothes"}
   - {label: "child's room", description: "a child's room with a crib, toys and a small bed"}
+  - {label: "playroom", description: "a playroom with toys, board games, a play table and small chairs"}
+  - {label: "entryway", description: "an entryway by the front door with a shoe cabinet, a coat rack and keys"}
+  - {label: "exercise room", description: "an exercise room with a treadmill, an exercise bike and weights"}
+  - {label: "television room", description: "a television room with a tv, a sofa and a tv stand"}
+  - {label: "pantry room", description: "a pantry with shelves of food, canned food, cereal and jars"}
+  - {label: "staircase", description: "a staircase with stairs and a railing"}
 # label of a room with no seen objects
 empty_label: corridor
 # whether doors count among a room's objects (every room has them)
 include_doors: false
+# vote weight of small objects (kind 'object'); furniture and receptacles vote with 1
+object_weight: 0.1
+# softmax temperature over cosine similarities (dimensionless)
+temperature: 0.05

@@ -17,3 +17,5 @@ candidate_radius: 2.5
 object_distance_weight: 1.5
 # cells; smaller frontier clusters are ignored when the map state has none of its own
 frontier_min_size: 4
+# where an open door's Gaussian sits: doorway (found from the swung leaf's footprint) or position
+door_anchor: doorway

@@ -58,11 +58,19 @@ def _pixel_graph(skel: np.ndarray) -> tuple[np.ndarray, sparse.csr_matrix]:
 
 def largest_component(skel: np.ndarray) -> np.ndarray:
     """The skeleton restricted to its largest 8-connected component."""
+    return keep_components(skel, min_pixels=None)
+
+
+def keep_components(skel: np.ndarray, min_pixels: int | None) -> np.ndarray:
+    """The skeleton restricted to its largest 8-connected component and, if ``min_pixels``
+    is given, every other component with at least that many pixels."""
     pix, g = _pixel_graph(skel)
     if len(pix) == 0:
         return skel.copy()
-    ncomp, lab = csgraph.connected_components(g, directed=False)
-    keep = lab == np.argmax(np.bincount(lab))
+    _, lab = csgraph.connected_components(g, directed=False)
+    sizes = np.bincount(lab)
+    keep_label = sizes == sizes.max() if min_pixels is None else sizes >= min(min_pixels, sizes.max())
+    keep = keep_label[lab]
     out = np.zeros_like(skel)
     out[pix[keep, 0], pix[keep, 1]] = True
     return out

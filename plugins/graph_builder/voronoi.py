@@ -1,7 +1,9 @@
 """graph_builder=voronoi: the navigational Voronoi graph of the explored free space.
 
 The GVD skeleton of free space (obstacles = occupied cells and the explored/unexplored
-border, inflated; see ``common.gvd``), its largest component, short spurs pruned, then
+border, inflated; see ``common.gvd``), its largest component (``components: largest``, as
+in the paper) or every component with at least ``min_component_length`` metres of
+skeleton (``components: all``, the default), short spurs pruned, then
 sparsified: junctions and dead ends joined by their chains, resampled every
 ``node_spacing`` metres (``common.skeleton_graph``). Nodes carry ``pos`` (world metres),
 ``cell`` (map cell) and ``clearance`` (metres to the nearest obstacle); edges ``length``
@@ -28,23 +30,33 @@ class VoronoiConfig(StageConfig):
     junction are thinning artefacts of jagged walls and are removed.
     ``skeleton``: ``medial_axis`` (ridges of the distance transform: the GVD, with a
     branch into every room corner) or ``thin`` (topological thinning: ~3x faster, fewer
-    branches, but it leaves open room interiors without nodes)."""
+    branches, but it leaves open room interiors without nodes).
+    ``components``: ``largest`` keeps only the largest connected piece of the skeleton;
+    ``all`` also keeps every piece with at least ``min_component_length`` metres. An open
+    door leaf standing in a narrow corridor, or clutter, can cut the explored free space
+    in two; with ``largest`` the rooms beyond the cut vanish and their objects are
+    forced into rooms they are not in (on the igibson_like house Merom_1, fully explored:
+    6 rooms for 12 and 0.49 object-room accuracy with ``largest``, 14 rooms and 0.99 with
+    ``all``; ``benchmarks/eval_scene_graph_igibson.py``)."""
 
     impl: str = "voronoi"
     obstacle_inflation: float = 0.15
     node_spacing: float = 0.6
     min_spur_length: float = 0.3
     skeleton: str = "medial_axis"
+    components: str = "all"
+    min_component_length: float = 1.5
 
 
 def build_voronoi_graph(map_state: MapState, obstacle_inflation: float = 0.15,
                         node_spacing: float = 0.6, min_spur_length: float = 0.3,
-                        skeleton: str = "medial_axis") -> NavGraph:
+                        skeleton: str = "medial_axis", components: str = "all",
+                        min_component_length: float = 1.5) -> NavGraph:
     """The sparse Voronoi graph of ``map_state`` (empty graph if nothing is traversable)."""
     import networkx as nx
 
     from momallm_pipeline_plugins.common.gvd import free_space_skeleton
-    from momallm_pipeline_plugins.common.skeleton_graph import largest_component, prune_spurs, sparsify
+    from momallm_pipeline_plugins.common.skeleton_graph import keep_components, prune_spurs, sparsify
 
     frame = map_state.frame
     cell = frame.cell_size
@@ -53,7 +65,8 @@ def build_voronoi_graph(map_state: MapState, obstacle_inflation: float = 0.15,
     fs = free_space_skeleton(map_state.occupancy, inflation, skeleton)
     if fs is None or not fs.skeleton.any():
         return NavGraph(graph=graph, frame=frame)
-    skel = largest_component(fs.skeleton)
+    min_pixels = None if components == "largest" else max(1, int(round(min_component_length / cell)))
+    skel = keep_components(fs.skeleton, min_pixels)
     skel = prune_spurs(skel, min_spur_length / cell)
     sg = sparsify(skel, node_spacing / cell)
     offset = np.asarray(fs.offset)
@@ -80,6 +93,10 @@ class VoronoiGraphBuilder:
         self.skeleton = str(config.skeleton)
         if self.skeleton not in ("medial_axis", "thin"):
             raise ValueError(f"graph_builder.skeleton: must be medial_axis|thin, got {self.skeleton!r}")
+        self.components = str(config.components)
+        if self.components not in ("all", "largest"):
+            raise ValueError(f"graph_builder.components: must be all|largest, got {self.components!r}")
+        self.min_component_length = float(config.min_component_length)
         for name in ("obstacle_inflation", "node_spacing"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"graph_builder.{name}: must be > 0 metres, got {getattr(self, name)}")
@@ -88,7 +105,8 @@ class VoronoiGraphBuilder:
 
     def build(self, map_state: MapState) -> NavGraph:
         return build_voronoi_graph(map_state, self.obstacle_inflation, self.node_spacing,
-                                   self.min_spur_length, self.skeleton)
+                                   self.min_spur_length, self.skeleton, self.components,
+                                   self.min_component_length)
 
 
 @hookimpl

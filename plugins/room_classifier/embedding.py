@@ -1,13 +1,17 @@
 """room_classifier=embedding: offline zero-shot room types from sentence embeddings.
 
-Each room type has a short description of what such a room holds. A room's score for a
-type is the mean cosine similarity between the embeddings of its object categories and
-the type's description (all-MiniLM-L6-v2, int8 ONNX, ``common.minilm``); the best type
-wins. Averaging per-category similarities worked better than embedding the whole list
-as one sentence (on lists of a room's most likely furniture, 16 of 20 rooms right versus
-13-15), because one long list drifts towards generic "room" words. Rooms with no seen
-objects get ``empty_label``. Results are cached by object list, and every category and
-description is embedded once per process.
+Each room type has a short description of what such a room holds. Every object category
+in a room votes for the types by a softmax (``temperature``) over the cosine
+similarities between its embedding and the descriptions' (all-MiniLM-L6-v2, int8 ONNX,
+``common.minilm``); furniture and receptacles vote with weight 1, small objects with
+``object_weight``, because a bowl or a book says little about the room it was left in.
+The type with the most votes wins. Rooms with no seen objects get ``empty_label``.
+
+The choices were made on the igibson_like *train* houses (76 rooms, scripted full
+exploration; ``benchmarks/eval_scene_graph_igibson.py --split train --show-labels``):
+the plain mean similarity over categories named 57% of the rooms right, weighted softmax
+votes 71%. The test houses were not used for tuning. Results are cached by object list,
+and every category and description is embedded once per process.
 """
 
 from __future__ import annotations
@@ -33,6 +37,12 @@ DEFAULT_ROOM_TYPES: dict[str, str] = {
     "garage": "a garage with a car, a workbench and a tool chest",
     "closet": "a closet with a wardrobe and shelves of clothes",
     "child's room": "a child's room with a crib, toys and a small bed",
+    "playroom": "a playroom with toys, board games, a play table and small chairs",
+    "entryway": "an entryway by the front door with a shoe cabinet, a coat rack and keys",
+    "exercise room": "an exercise room with a treadmill, an exercise bike and weights",
+    "television room": "a television room with a tv, a sofa and a tv stand",
+    "pantry room": "a pantry with shelves of food, canned food, cereal and jars",
+    "staircase": "a staircase with stairs and a railing",
 }
 
 
@@ -48,13 +58,18 @@ class RoomType:
 class EmbeddingClassifierConfig(StageConfig):
     """``room_types``: the candidates (a list, so an override replaces it whole).
     ``empty_label``: label of a room with no seen objects (most often a corridor).
-    ``include_doors``: count doors among a room's objects (off: every room has them)."""
+    ``include_doors``: count doors among a room's objects (off: every room has them).
+    ``object_weight``: vote weight of an object of kind ``object`` (furniture and
+    receptacles: 1). ``temperature``: softmax temperature over cosine similarities
+    (smaller: each category votes for its single best type)."""
 
     impl: str = "embedding"
     room_types: list[RoomType] = field(
         default_factory=lambda: [RoomType(k, v) for k, v in DEFAULT_ROOM_TYPES.items()])
     empty_label: str = "corridor"
     include_doors: bool = False
+    object_weight: float = 0.1
+    temperature: float = 0.05
 
 
 class EmbeddingRoomClassifier:
@@ -71,9 +86,15 @@ class EmbeddingRoomClassifier:
         self.descriptions = [str(t.description) for t in types]
         self.empty_label = clean_label(config.empty_label)
         self.include_doors = bool(config.include_doors)
+        self.object_weight = float(config.object_weight)
+        self.temperature = float(config.temperature)
+        if self.object_weight < 0:
+            raise ValueError(f"room_classifier.object_weight: must be >= 0, got {self.object_weight}")
+        if self.temperature <= 0:
+            raise ValueError(f"room_classifier.temperature: must be > 0, got {self.temperature}")
         self._type_vectors: np.ndarray | None = None
         self._category_vectors: dict[str, np.ndarray] = {}
-        self._cache: dict[tuple[str, ...], str] = {}
+        self._cache: dict[tuple[tuple[str, float], ...], str] = {}
 
     def reset(self, episode=None) -> None:
         """Labels depend only on object lists, so the caches outlive episodes."""
@@ -87,25 +108,38 @@ class EmbeddingRoomClassifier:
                 self._category_vectors[t] = v
         return np.stack([self._category_vectors[t] for t in texts])
 
-    def label_for(self, categories: list[str]) -> str:
-        """The best room type for a list of object categories."""
-        key = tuple(sorted({c.replace("_", " ").strip().lower() for c in categories if c.strip()}))
-        if not key:
+    def label_for(self, categories: list[str], kinds: list[str] | None = None) -> str:
+        """The best room type for object categories (and their kinds, for the weights)."""
+        kinds = kinds if kinds is not None else ["furniture"] * len(categories)
+        weight: dict[str, float] = {}
+        for c, k in zip(categories, kinds):
+            name = c.replace("_", " ").strip().lower()
+            if name:
+                w = self.object_weight if k == "object" else 1.0
+                weight[name] = max(weight.get(name, 0.0), w)
+        key = tuple(sorted(weight.items()))
+        if not key or sum(weight.values()) <= 0:
             return self.empty_label
         if key not in self._cache:
             if self._type_vectors is None:
                 from momallm_pipeline_plugins.common.minilm import get_encoder
 
                 self._type_vectors = get_encoder().encode(self.descriptions)
-            sims = self._vectors(list(key)) @ self._type_vectors.T  # (objects, types)
-            self._cache[key] = self.labels[int(np.argmax(sims.mean(axis=0)))]
+            names = [n for n, _ in key]
+            w = np.array([v for _, v in key])
+            sims = self._vectors(names) @ self._type_vectors.T  # (categories, types)
+            votes = np.exp((sims - sims.max(axis=1, keepdims=True)) / self.temperature)
+            votes /= votes.sum(axis=1, keepdims=True)
+            self._cache[key] = self.labels[int(np.argmax((w[:, None] * votes).sum(axis=0)))]
         return self._cache[key]
 
     def classify(self, scene_graph) -> Mapping[int, str]:
-        from momallm_pipeline_plugins.common.room_labels import make_unique, room_categories
+        from momallm_pipeline_plugins.common.room_labels import make_unique
 
-        raw = {rid: self.label_for(room_categories(scene_graph, rid, self.include_doors))
-               for rid in scene_graph.rooms}
+        raw = {}
+        for rid in scene_graph.rooms:
+            objs = [o for o in scene_graph.objects_in(rid) if self.include_doors or o.kind != "door"]
+            raw[rid] = self.label_for([o.category for o in objs], [o.kind for o in objs])
         return make_unique(raw)
 
 

@@ -50,7 +50,11 @@ class DoorDensityConfig(StageConfig):
     the viewpoint cost (1.0 is the paper's plain sum, which ties all candidates on the
     line of sight; see ``common.room_assignment``).
     ``frontier_min_size``: cells; smaller frontier clusters are ignored (used only when the
-    map state carries no frontiers of its own)."""
+    map state carries no frontiers of its own).
+    ``door_anchor``: where an open door's Gaussian sits: ``doorway`` (the doorway found by
+    swinging the open leaf's footprint shut, ``common.door_anchor``; the door's position
+    when that fails) or ``position`` (the centre of its observed points, which for an
+    open leaf is beside the doorway)."""
 
     impl: str = "door_density"
     door_sigma: float = 0.15
@@ -60,6 +64,7 @@ class DoorDensityConfig(StageConfig):
     candidate_radius: float = 2.5
     object_distance_weight: float = 1.5
     frontier_min_size: int = 4
+    door_anchor: str = "doorway"
 
 
 @dataclass
@@ -161,6 +166,9 @@ class DoorDensitySegmenter:
         self.radius = float(config.candidate_radius)
         self.object_weight = float(config.object_distance_weight)
         self.frontier_min_size = int(config.frontier_min_size)
+        self.door_anchor = str(config.door_anchor)
+        if self.door_anchor not in ("doorway", "position"):
+            raise ValueError(f"room_segmenter.door_anchor: must be doorway|position, got {self.door_anchor!r}")
         if self.assignment not in ASSIGNMENT_METHODS:
             raise ValueError(f"room_segmenter.object_assignment: must be one of "
                              f"{'|'.join(ASSIGNMENT_METHODS)}, got {self.assignment!r}")
@@ -171,6 +179,17 @@ class DoorDensitySegmenter:
                 raise ValueError(f"room_segmenter.{key}: must be > 0, got {getattr(self, name)}")
         self.timings: dict[str, float] = {}
 
+    def _door_points(self, map_state: MapState, doors: dict) -> dict[int, tuple[float, float]]:
+        from momallm_pipeline_plugins.common.door_anchor import doorway_anchor
+
+        out = {}
+        for did, o in doors.items():
+            point = None
+            if self.door_anchor == "doorway" and o.is_open and len(o.footprint):
+                point = doorway_anchor(o.footprint, map_state.occupancy, map_state.frame)
+            out[did] = point if point is not None else (float(o.position[0]), float(o.position[1]))
+        return out
+
     def segment(self, map_state: MapState, nav_graph: NavGraph) -> SceneGraph:
         from momallm_pipeline_plugins.common.frontier_semantics import frontier_kinds
         from momallm_pipeline_plugins.common.frontiers import detect_frontiers
@@ -180,8 +199,7 @@ class DoorDensitySegmenter:
         t0 = time.perf_counter()
         ga = graph_arrays(nav_graph)
         seen_doors = {i: o for i, o in map_state.objects.items() if o.kind == "door"}
-        part = partition_rooms(ga.pos, ga.edges, ga.lengths,
-                               {i: (o.position[0], o.position[1]) for i, o in seen_doors.items()},
+        part = partition_rooms(ga.pos, ga.edges, ga.lengths, self._door_points(map_state, seen_doors),
                                self.sigma, self.threshold, self.min_room_length)
         node_room = part.node_room
         rooms: dict[int, Room] = {}
