@@ -219,3 +219,14 @@ def test_every_command_the_grammar_admits_resolves_to_a_valid_action(scene, fuzz
         assert action.name in ACTION_NAMES
         if action.name not in ("done",):
             assert action.target_id is not None
+
+
+def test_explore_passes_over_frontiers_where_an_explore_failed():
+    from momallm_pipeline.data import FrontierNode
+
+    sg = L.apartment()
+    sg.frontiers.append(FrontierNode(9, "leading_out", 2, (0.0, 1.5), size=3))
+    assert parse_action("Command: explore(living room)", sg).target_id == 9  # the nearer one
+    assert parse_action("Command: explore(living room)", sg, failed_explores=[(0.1, 1.4)]).target_id == 0
+    both = [(0.0, 1.5), (0.0, 5.5)]
+    assert parse_action("Command: explore(living room)", sg, failed_explores=both).target_id == 9  # none left: nearest

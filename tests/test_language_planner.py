@@ -188,3 +188,13 @@ def test_backends_without_the_template_keyword_still_work():
 def test_bad_loop_settings_are_refused():
     with pytest.raises(ValueError, match="repeat_limit >= 2"):
         planner(["done()"], repeat_limit=1)
+
+
+def test_a_failed_explore_sends_the_next_explore_of_that_room_elsewhere():
+    sg = L.apartment()
+    sg.frontiers.append(L.FrontierNode(9, "leading_out", 2, (0.0, 1.5), size=3))
+    p, _ = planner(["explore(living room)"])
+    first = p.plan(sg, [])
+    assert first.target_id == 9
+    history = [L.record(0, first, "failure", "no path to the frontier", 0, False)]
+    assert p.plan(sg, history).target_id == 0

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from typing import Sequence
 
 from momallm_pipeline.data import ACTION_NAMES, Action, SceneGraph, SceneObject
 
@@ -235,11 +236,12 @@ def _invalid(name: str, reason: str, raw: str, room: str | None = None, obj: str
 
 
 def resolve(call: RawCall | None, reply: str, sg: SceneGraph, bins: st.DistanceBins | None = None,
-            explore_skip_radius: float = 0.5) -> Action:
+            explore_skip_radius: float = 0.5, failed_explores: Sequence[tuple[float, float]] = ()) -> Action:
     """The Action a parsed call means in ``sg`` (see the module docstring). ``explore`` goes
     to the room's nearest leading-out frontier, else its nearest within-room one, passing
-    over frontiers closer than ``explore_skip_radius`` metres to the robot while there are
-    others (standing on a frontier that is still one, going there again would do nothing)."""
+    over frontiers closer than ``explore_skip_radius`` metres to the robot (standing on a
+    frontier that is still one, going there again would do nothing) or to a point in
+    ``failed_explores`` (where an explore already failed), as long as the room has others."""
     matcher = SceneMatcher(sg, bins)
     raw = _raw_text(call, reply)
     if call is None:
@@ -256,7 +258,7 @@ def resolve(call: RawCall | None, reply: str, sg: SceneGraph, bins: st.DistanceB
     room_text = call.args[0]
     rooms = matcher.rooms_named(room_text)
     if call.name == "explore":
-        return _resolve_explore(call, matcher, rooms, raw, explore_skip_radius)
+        return _resolve_explore(call, matcher, rooms, raw, explore_skip_radius, failed_explores)
     obj_text = call.args[1]
     query = object_query(obj_text, matcher.bins)
     if not rooms:
@@ -288,7 +290,7 @@ def resolve(call: RawCall | None, reply: str, sg: SceneGraph, bins: st.DistanceB
 
 
 def _resolve_explore(call: RawCall, matcher: SceneMatcher, rooms: list[int], raw: str,
-                     skip_radius: float) -> Action:
+                     skip_radius: float, failed: Sequence[tuple[float, float]]) -> Action:
     sg = matcher.sg
     room_text = call.args[0]
     if not rooms:
@@ -296,7 +298,8 @@ def _resolve_explore(call: RawCall, matcher: SceneMatcher, rooms: list[int], raw
     rx, ry = st.robot_xy(sg)
     here = [f for r in rooms for f in sg.frontiers_in(r)]
     away = [f for f in here if math.hypot(f.point[0] - rx, f.point[1] - ry) >= skip_radius]
-    pool = away or here
+    fresh = [f for f in away if all(math.hypot(f.point[0] - x, f.point[1] - y) >= skip_radius for x, y in failed)]
+    pool = fresh or away or here
     for kind in ("leading_out", "within_room"):
         frontiers = [f for f in pool if f.kind == kind]
         if frontiers:
@@ -327,6 +330,6 @@ def _resolve_done(call: RawCall, matcher: SceneMatcher, raw: str) -> Action:
 
 
 def parse_action(reply: str, sg: SceneGraph, bins: st.DistanceBins | None = None,
-                 explore_skip_radius: float = 0.5) -> Action:
+                 explore_skip_radius: float = 0.5, failed_explores: Sequence[tuple[float, float]] = ()) -> Action:
     """Reply text -> grounded Action (never raises on any text)."""
-    return resolve(extract_call(reply), reply, sg, bins, explore_skip_radius)
+    return resolve(extract_call(reply), reply, sg, bins, explore_skip_radius, failed_explores)

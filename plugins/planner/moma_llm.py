@@ -43,7 +43,8 @@ class MomaLLMConfig(StageConfig):
     that cannot constrain ignore it). ``grammar_text_chars``: length bound of the Analysis
     and Reasoning lines under the grammar (characters; 0: the grammar admits the command line
     alone, which halves a small local model's decoding time). ``explore_skip_radius`` (m): explore
-    passes over frontiers this close to the robot while the room has others."""
+    passes over frontiers this close to the robot, or to where an explore failed before,
+    while the room has others."""
 
     impl: str = "moma_llm"
     max_failures_without_change: int = 5
@@ -118,6 +119,7 @@ class MomaLLMPlanner:
         self._cost = 0.0
         self._stop_reason: str | None = None
         self._chosen: dict[str, Any] | None = None
+        self._failed_explores: list[tuple[float, float]] = []
 
     # -- the protocol ------------------------------------------------------------------
     def reset(self, episode: EpisodeSpec, rng) -> None:
@@ -156,7 +158,8 @@ class MomaLLMPlanner:
 
         from momallm_pipeline_plugins.planner.action_parser import parse_action
 
-        action = parse_action(reply.text, scene_graph, self.bins, float(self.config.explore_skip_radius))
+        action = parse_action(reply.text, scene_graph, self.bins, float(self.config.explore_skip_radius),
+                              self._failed_explores)
         if action.invalid_reason is not None:
             self._infeasible += 1
         if action.name == "done":
@@ -174,6 +177,8 @@ class MomaLLMPlanner:
             if nothing_ran(rec.result) and rec.action.invalid_reason is None:
                 self._infeasible += 1  # infeasible as found by the skill (planner-found ones counted already)
             self._recent.append(_command_key(rec.action))
+            if rec.action.name == "explore" and rec.result.status == "failure" and rec.action.point is not None:
+                self._failed_explores.append(rec.action.point)
         self._recent = self._recent[-self.repeat_limit:]
         self._seen = len(history)
 
