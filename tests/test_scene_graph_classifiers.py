@@ -140,6 +140,7 @@ def test_llm_grammar_shape():
     g = reply_grammar(2)
     assert g.splitlines()[0] == "root ::= line1 line2"
     assert 'line2 ::= "Room 2: " name "\\n"' in g
+    assert "word ::= [A-Za-z] [A-Za-z']*" in g, "capitals allowed, or 'Kitchen' comes out as 'itchen'"
     assert llm_classifier(FakeLLM([]), use_grammar=False).use_grammar is False
 
 

@@ -67,11 +67,13 @@ def build_messages(object_lists: Sequence[Sequence[str]], max_objects: int) -> l
 
 
 def reply_grammar(n_rooms: int) -> str:
-    """GBNF: exactly ``n_rooms`` lines ``Room k: <one to three lower-case words>``."""
+    """GBNF: exactly ``n_rooms`` lines ``Room k: <one to three words>``. Capitals are
+    allowed (and lower-cased when parsed): a model that wants to write "Kitchen" and may
+    not would otherwise drop the letter and write "itchen"."""
     lines = [f'line{k} ::= "Room {k}: " name "\\n"' for k in range(1, n_rooms + 1)]
     root = "root ::= " + " ".join(f"line{k}" for k in range(1, n_rooms + 1))
     return "\n".join([root, *lines, "name ::= word (\" \" word)? (\" \" word)?",
-                      "word ::= [a-z] [a-z']*"]) + "\n"
+                      "word ::= [A-Za-z] [A-Za-z']*"]) + "\n"
 
 
 def parse_reply(text: str, n_rooms: int) -> dict[int, str]:
