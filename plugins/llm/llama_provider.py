@@ -8,6 +8,7 @@ compiled once per distinct text.
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import threading
 from collections import OrderedDict
@@ -107,6 +108,19 @@ def _make_provider_class():
     return LlamaCppProvider
 
 
+def _close_models() -> None:
+    """Free the models before interpreter shutdown: llama_cpp's own finaliser fails once its
+    module globals are gone, printing a traceback at every exit."""
+    if _provider is None:
+        return
+    for llama in _provider.models.values():
+        try:
+            llama.close()
+        except Exception:  # noqa: BLE001 - best effort at exit
+            pass
+    _provider.models.clear()
+
+
 def provider():
     """The process's provider, registered in ``litellm.custom_provider_map`` on first use."""
     global _provider
@@ -114,6 +128,7 @@ def provider():
         if _provider is None:
             litellm = import_litellm()
             _provider = _make_provider_class()()
+            atexit.register(_close_models)
             litellm.custom_provider_map = [p for p in litellm.custom_provider_map if p["provider"] != PROVIDER]
             litellm.custom_provider_map.append({"provider": PROVIDER, "custom_handler": _provider})
     return _provider
