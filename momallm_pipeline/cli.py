@@ -74,25 +74,37 @@ def plugins_main(argv: list[str] | None = None) -> None:
         host = _load_host()
     except PluginError as exc:
         raise _fail(str(exc)) from None
-    from rich.console import Console
-    from rich.table import Table
+    rows = [(group, name, r.plugin.name, r.plugin.distribution, r.plugin.version,
+             r.entry.description + (" [oracle]" if r.entry.oracle else ""))
+            for group, impls in host.implementations.items() for name, r in sorted(impls.items())]
+    providers = {r[2] for r in rows}
+    for plugin in sorted(host.loaded.values(), key=lambda p: p.name):
+        if plugin.name not in providers:  # lifecycle-only plugins: loggers, figures, recorders
+            hooks = sorted(h.name for h in host.pm.get_hookcallers(host.pm.get_plugin(plugin.name)) or [])
+            rows.append(("observer", "-", plugin.name, plugin.distribution, plugin.version,
+                         "listens to " + ", ".join(hooks)))
+    options = sorted(_group_options().items())
+    if not sys.stdout.isatty():  # plain lines for scripts and pipes; rich would truncate cells
+        for row in rows:
+            print("\t".join(row))
+        for group, names in options:
+            print(f"{group}=\t{', '.join(names)}")
+    else:
+        from rich.console import Console
+        from rich.table import Table
 
-    console = Console()
-    table = Table(title="Stage implementations")
-    for column in ("stage", "name", "plugin", "distribution", "version", "description"):
-        table.add_column(column)
-    for group, impls in host.implementations.items():
-        for name in sorted(impls):
-            r = impls[name]
-            table.add_row(group, name, r.plugin.name, r.plugin.distribution, r.plugin.version,
-                          r.entry.description + (" [oracle]" if r.entry.oracle else ""))
-    console.print(table)
-
-    options = Table(title="Config group options (select with GROUP=OPTION)")
-    options.add_column("group")
-    options.add_column("options")
-    for group, names in sorted(_group_options().items()):
-        options.add_row(group, ", ".join(names))
-    console.print(options)
+        console = Console()
+        table = Table(title="Stage implementations")
+        for column in ("stage", "name", "plugin", "distribution", "version", "description"):
+            table.add_column(column)
+        for row in rows:
+            table.add_row(*row)
+        console.print(table)
+        group_table = Table(title="Config group options (select with GROUP=OPTION)")
+        group_table.add_column("group")
+        group_table.add_column("options")
+        for group, names in options:
+            group_table.add_row(group, ", ".join(names))
+        console.print(group_table)
     if host.blocked:
-        console.print(f"blocked plugins: {', '.join(host.blocked)}")
+        print(f"blocked plugins: {', '.join(host.blocked)}")

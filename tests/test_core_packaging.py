@@ -79,3 +79,17 @@ def test_example_package_planner_is_selected_by_override(fresh_venv):
     blocked = sh(venv / "bin" / "momallm", "planner=explore_first", "--cfg", "job", cwd=tmp,
                  env={**env, "MOMALLM_BLOCK_PLUGINS": "explore_first"}, check=False)
     assert blocked.returncode != 0 and "explore_first" in blocked.stderr
+
+
+def test_example_planner_runs_an_episode_from_the_plain_install(fresh_venv):
+    import json
+
+    venv, tmp, env = fresh_venv
+    run_dir = tmp / "explore_first_run"
+    sh(venv / "bin" / "momallm", "planner=explore_first", "task.max_episodes=1", "task.max_high_level_steps=4",
+       "output.episode_figures=false", f"hydra.run.dir={run_dir}", cwd=tmp, env=env)
+    (record,) = [json.loads(line) for line in (run_dir / "episodes.jsonl").read_text().splitlines()]
+    assert record["stages"]["planner"] == "explore_first"
+    assert 1 <= record["high_level_steps"] <= 4 and record["low_level_steps"] > 0
+    plugins = json.loads((run_dir / "plugins.json").read_text())
+    assert plugins["stages"]["planner"]["distribution"] == "momallm-example-planner"
