@@ -18,6 +18,7 @@ import numpy as np
 
 from momallm_pipeline.config import StageConfig
 from momallm_pipeline.data import MapState, NavGraph
+from momallm_pipeline.errors import UserError
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
 
 
@@ -92,16 +93,16 @@ class VoronoiGraphBuilder:
         self.min_spur_length = float(config.min_spur_length)
         self.skeleton = str(config.skeleton)
         if self.skeleton not in ("medial_axis", "thin"):
-            raise ValueError(f"graph_builder.skeleton: must be medial_axis|thin, got {self.skeleton!r}")
+            raise UserError(f"graph_builder.skeleton: must be medial_axis|thin, got {self.skeleton!r}")
         self.components = str(config.components)
         if self.components not in ("all", "largest"):
-            raise ValueError(f"graph_builder.components: must be all|largest, got {self.components!r}")
+            raise UserError(f"graph_builder.components: must be all|largest, got {self.components!r}")
         self.min_component_length = float(config.min_component_length)
         for name in ("obstacle_inflation", "node_spacing"):
             if getattr(self, name) <= 0:
-                raise ValueError(f"graph_builder.{name}: must be > 0 metres, got {getattr(self, name)}")
+                raise UserError(f"graph_builder.{name}: must be > 0 metres, got {getattr(self, name)}")
         if self.min_spur_length < 0:
-            raise ValueError(f"graph_builder.min_spur_length: must be >= 0 metres, got {self.min_spur_length}")
+            raise UserError(f"graph_builder.min_spur_length: must be >= 0 metres, got {self.min_spur_length}")
 
     def build(self, map_state: MapState) -> NavGraph:
         return build_voronoi_graph(map_state, self.obstacle_inflation, self.node_spacing,

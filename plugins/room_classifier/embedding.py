@@ -22,6 +22,7 @@ from typing import Mapping
 import numpy as np
 
 from momallm_pipeline.config import StageConfig
+from momallm_pipeline.errors import UserError
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
 
 DEFAULT_ROOM_TYPES: dict[str, str] = {
@@ -78,10 +79,10 @@ class EmbeddingRoomClassifier:
 
         types = list(config.room_types)
         if not types:
-            raise ValueError("room_classifier.room_types: needs at least one room type")
+            raise UserError("room_classifier.room_types: needs at least one room type")
         for k, t in enumerate(types):
             if not str(t.label).strip() or not str(t.description).strip():
-                raise ValueError(f"room_classifier.room_types[{k}]: needs a label and a description")
+                raise UserError(f"room_classifier.room_types[{k}]: needs a label and a description")
         self.labels = [clean_label(t.label) for t in types]
         self.descriptions = [str(t.description) for t in types]
         self.empty_label = clean_label(config.empty_label)
@@ -89,9 +90,9 @@ class EmbeddingRoomClassifier:
         self.object_weight = float(config.object_weight)
         self.temperature = float(config.temperature)
         if self.object_weight < 0:
-            raise ValueError(f"room_classifier.object_weight: must be >= 0, got {self.object_weight}")
+            raise UserError(f"room_classifier.object_weight: must be >= 0, got {self.object_weight}")
         if self.temperature <= 0:
-            raise ValueError(f"room_classifier.temperature: must be > 0, got {self.temperature}")
+            raise UserError(f"room_classifier.temperature: must be > 0, got {self.temperature}")
         self._type_vectors: np.ndarray | None = None
         self._category_vectors: dict[str, np.ndarray] = {}
         self._cache: dict[tuple[tuple[str, float], ...], str] = {}

@@ -13,6 +13,7 @@ from typing import Mapping
 import numpy as np
 
 from momallm_pipeline.config import StageConfig
+from momallm_pipeline.errors import UserError
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
 
 
@@ -41,7 +42,7 @@ def true_room_of_points(points: np.ndarray, polygons: Mapping[int, list]) -> np.
 class GroundTruthRoomClassifier:
     def __init__(self, config, context) -> None:
         if context is None or context.ground_truth is None:
-            raise ValueError("room_classifier=ground_truth: the run gave this oracle no ground truth")
+            raise UserError("room_classifier=ground_truth: the run gave this oracle no ground truth")
         self._ground_truth = context.ground_truth
         self.unknown_label = str(config.unknown_label)
 

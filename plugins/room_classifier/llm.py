@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 from momallm_pipeline.config import StageConfig
+from momallm_pipeline.errors import UserError
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
 
 log = logging.getLogger(__name__)
@@ -98,7 +99,7 @@ class LLMRoomClassifier:
         self.use_grammar = bool(config.use_grammar)
         self.include_doors = bool(config.include_doors)
         if self.max_objects < 1:
-            raise ValueError(f"room_classifier.max_objects: must be >= 1, got {self.max_objects}")
+            raise UserError(f"room_classifier.max_objects: must be >= 1, got {self.max_objects}")
         self._llm = None
         self._cache: dict[str, list[str]] = {}
         self.calls = 0

@@ -33,6 +33,7 @@ from momallm_pipeline.data import (
     SceneGraph,
     SceneObject,
 )
+from momallm_pipeline.errors import UserError
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
 
 ASSIGNMENT_METHODS = ("viewpoint", "nearest")
@@ -168,15 +169,15 @@ class DoorDensitySegmenter:
         self.frontier_min_size = int(config.frontier_min_size)
         self.door_anchor = str(config.door_anchor)
         if self.door_anchor not in ("doorway", "position"):
-            raise ValueError(f"room_segmenter.door_anchor: must be doorway|position, got {self.door_anchor!r}")
+            raise UserError(f"room_segmenter.door_anchor: must be doorway|position, got {self.door_anchor!r}")
         if self.assignment not in ASSIGNMENT_METHODS:
-            raise ValueError(f"room_segmenter.object_assignment: must be one of "
+            raise UserError(f"room_segmenter.object_assignment: must be one of "
                              f"{'|'.join(ASSIGNMENT_METHODS)}, got {self.assignment!r}")
         for name in ("sigma", "threshold", "radius", "object_weight"):
             if getattr(self, name) <= 0:
                 key = {"sigma": "door_sigma", "threshold": "cut_threshold", "radius": "candidate_radius",
                        "object_weight": "object_distance_weight"}[name]
-                raise ValueError(f"room_segmenter.{key}: must be > 0, got {getattr(self, name)}")
+                raise UserError(f"room_segmenter.{key}: must be > 0, got {getattr(self, name)}")
         self.timings: dict[str, float] = {}
 
     def _door_points(self, map_state: MapState, doors: dict) -> dict[int, tuple[float, float]]:

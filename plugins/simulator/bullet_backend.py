@@ -22,6 +22,7 @@ from momallm_pipeline.data import (
     Observation,
     Pose2D,
 )
+from momallm_pipeline.errors import UserError
 
 from . import camera as cam
 from . import ground_truth as gt
@@ -59,7 +60,7 @@ def _config(config: Any) -> PybulletConfig:
     ]
     for name, ok, want in checks:
         if not ok:
-            raise ValueError(f"simulator.{name}: expected {want}, got {getattr(cfg, name)!r}")
+            raise UserError(f"simulator.{name}: expected {want}, got {getattr(cfg, name)!r}")
     return cfg
 
 
@@ -118,7 +119,7 @@ class PybulletSimulator:
     @staticmethod
     def _check_digest(payload: Mapping[str, Any], want: str | None, have: str) -> None:
         if want and want != have:
-            raise ValueError(f"scene {payload.get('name')!r}: the layout generated now (digest {have}) differs from "
+            raise UserError(f"scene {payload.get('name')!r}: the layout generated now (digest {have}) differs from "
                              f"the one the episode was sampled on ({want}); sample the episodes again")
 
     def _need_world(self) -> BulletWorld:
@@ -172,11 +173,11 @@ class PybulletSimulator:
 
     def reset(self, episode: EpisodeSpec) -> None:
         if not episode.scene_payload:
-            raise ValueError(f"episode {episode.episode_id}: empty scene_payload; the pybullet simulator needs "
+            raise UserError(f"episode {episode.episode_id}: empty scene_payload; the pybullet simulator needs "
                              "{scene_set, name, split, layout_seed}")
         self.load_scene(episode.scene_payload)
         if not self.set_robot_pose(episode.start, check_collision=True):
-            raise ValueError(f"episode {episode.episode_id}: start pose {episode.start} collides with the scene "
+            raise UserError(f"episode {episode.episode_id}: start pose {episode.start} collides with the scene "
                              f"{episode.scene}")
         self._episode = episode
         self._gt_static = None

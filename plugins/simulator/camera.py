@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from momallm_pipeline.data import CameraIntrinsics, Pose2D
+from momallm_pipeline.errors import UserError
 
 SOFTWARE_GL = ("llvmpipe", "softpipe", "swrast", "software")
 
@@ -43,11 +44,11 @@ class CameraSpec:
 
     def validate(self) -> None:
         if self.width < 8 or self.height < 8:
-            raise ValueError(f"camera resolution must be at least 8x8, got {self.width}x{self.height}")
+            raise UserError(f"simulator: camera resolution must be at least 8x8, got {self.width}x{self.height}")
         if not 10.0 <= self.vfov_deg <= 170.0:
-            raise ValueError(f"camera vfov_deg must be in [10, 170], got {self.vfov_deg}")
+            raise UserError(f"simulator.vfov_deg: camera vfov_deg must be in [10, 170], got {self.vfov_deg}")
         if not 0 < self.near < self.far <= self.render_far:
-            raise ValueError(f"camera planes need 0 < near < far <= render_far, got {self.near}, {self.far}, {self.render_far}")
+            raise UserError(f"simulator: camera planes need 0 < near < far <= render_far, got {self.near}, {self.far}, {self.render_far}")
 
 
 def intrinsics(spec: CameraSpec, renderer: str) -> CameraIntrinsics:
@@ -176,11 +177,11 @@ def choose_renderer(requested: str) -> tuple[str, str]:
     if requested == "tiny":
         return "tiny", "requested"
     if requested not in ("egl", "auto"):
-        raise ValueError(f"simulator.renderer: expected tiny, egl or auto, got {requested!r}")
+        raise UserError(f"simulator.renderer: expected tiny, egl or auto, got {requested!r}")
     ok, gl = probe_egl()
     if requested == "egl":
         if not ok:
-            raise RuntimeError(f"simulator.renderer=egl: the EGL renderer is unavailable ({gl}); use renderer=tiny")
+            raise UserError(f"simulator.renderer=egl: the EGL renderer is unavailable ({gl}); use renderer=tiny")
         return "egl", f"requested, GL renderer {gl}"
     if ok and not any(s in gl.lower() for s in SOFTWARE_GL):
         return "egl", f"auto: hardware GL renderer {gl}"

@@ -23,14 +23,16 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 import numpy as np
 
 from momallm_pipeline.data import EpisodeSpec, Pose2D, load_episodes
+from momallm_pipeline.errors import UserError
 
 if TYPE_CHECKING:  # pragma: no cover
     from .bullet_backend import PybulletSimulator
     from .layout import Layout
 
 
-class EpisodeSamplingError(RuntimeError):
-    """No valid episode could be drawn; the message names the scene and the reason."""
+class EpisodeSamplingError(UserError):
+    """The task's episodes cannot be made (no valid draw, a bad episode or query file); the
+    message names the scene or file and the reason, and the CLI prints it as one line."""
 
 
 def scene_key(payload: Mapping[str, Any]) -> str:
@@ -186,7 +188,10 @@ def _options(by_cat, lengths, start_room: int, queries):
 def task_episodes(sim: "PybulletSimulator", task: Any, seed: int) -> list[EpisodeSpec]:
     """The task's episodes: loaded from ``task.episodes_file`` or sampled per scene."""
     if task.get("episodes_file"):
-        episodes = load_episodes(task.episodes_file)
+        try:
+            episodes = load_episodes(task.episodes_file)
+        except (OSError, ValueError) as exc:
+            raise EpisodeSamplingError(f"task.episodes_file {str(task.episodes_file)!r}: {exc}") from None
     else:
         queries = None
         if str(task.get("kind", "object")) == "fuzzy":

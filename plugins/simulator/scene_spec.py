@@ -16,6 +16,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from momallm_pipeline.errors import UserError
+
 #: Room types whose rooms are circulation space: they host doors to other rooms.
 CORRIDOR_TYPES = ("corridor",)
 
@@ -25,7 +27,7 @@ _ROOM_KEYS = {"name", "type", "size", "furniture", "fill", "objects"}
 _OBJ_KEYS = {"category", "on", "in", "count"}
 
 
-class SceneSpecError(ValueError):
+class SceneSpecError(UserError):
     """A malformed scene specification; the message names the field and the file."""
 
 
