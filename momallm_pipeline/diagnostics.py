@@ -68,9 +68,12 @@ def normalise_label(label: str) -> str:
     return LABEL_SYNONYMS.get(t, t)
 
 
-def _true_room(points: np.ndarray, polygons: Mapping[int, list]) -> np.ndarray:
+def true_room_of_points(points: np.ndarray, polygons: Mapping[int, list]) -> np.ndarray:
+    """The true room id of each world (x, y) point (-1 outside every polygon; the first
+    polygon listed wins where polygons overlap)."""
     import shapely
 
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
     out = np.full(len(points), -1, dtype=np.int64)
     for rid, poly in polygons.items():
         if len(poly) >= 3 and len(points):
@@ -145,7 +148,7 @@ def compute_diagnostics(scene_graph: SceneGraph | None, ground_truth: GroundTrut
     if units is None:
         units, unit_kind = _node_units(scene_graph), "nodes"
     points, pred = units
-    truth = _true_room(points, ground_truth.room_polygons)
+    truth = true_room_of_points(points, ground_truth.room_polygons)
     keep = truth >= 0
     points, pred, truth = points[keep], pred[keep], truth[keep]
     if unit_kind == "cells":

@@ -13,6 +13,7 @@ from typing import Mapping
 import numpy as np
 
 from momallm_pipeline.config import StageConfig
+from momallm_pipeline.diagnostics import true_room_of_points
 from momallm_pipeline.errors import UserError
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
 
@@ -23,20 +24,6 @@ class GroundTruthClassifierConfig(StageConfig):
 
     impl: str = "ground_truth"
     unknown_label: str = "room"
-
-
-def true_room_of_points(points: np.ndarray, polygons: Mapping[int, list]) -> np.ndarray:
-    """The true room id of each world (x, y) point (-1 outside every polygon)."""
-    import shapely
-
-    points = np.asarray(points, dtype=float).reshape(-1, 2)
-    out = np.full(len(points), -1, dtype=np.int64)
-    for rid, poly in polygons.items():
-        if len(poly) < 3:
-            continue
-        inside = shapely.contains_xy(shapely.Polygon(poly), points[:, 0], points[:, 1])
-        out[inside & (out < 0)] = int(rid)
-    return out
 
 
 class GroundTruthRoomClassifier:
