@@ -26,11 +26,6 @@ def clean_label(text: str, fallback: str = "room") -> str:
     return t or fallback
 
 
-def base_label(label: str) -> str:
-    """The label without a uniqueness suffix: ``bedroom-2`` -> ``bedroom``."""
-    return re.sub(r"-\d+$", "", label.strip())
-
-
 def make_unique(labels: Mapping[int, str]) -> dict[int, str]:
     """Number duplicated labels ``<label>-1``, ``<label>-2``... in room-id order; unique
     labels stay as they are. A generated name never collides with another room's label."""

@@ -1,18 +1,18 @@
-"""Geometric checks on layouts: rasterised free space, robot reachability, overlaps.
+"""Geometric checks for furniture placement: rasterised free space, robot reachability, overlaps.
 
-Used by the furniture placer (per room, while placing) and by the tests (whole
-apartment). A robot of radius ``ROBOT_RADIUS`` + ``CLEARANCE`` fits where the Euclidean
-distance transform of free floor exceeds that radius (scipy.ndimage); reachable space is
-the connected component of that eroded free space holding the door approach points.
+Used by the furniture placer, per room while it places (``furnish``); the layout tests
+check whole apartments independently, with shapely. A robot of radius ``ROBOT_RADIUS`` +
+``CLEARANCE`` fits where the Euclidean distance transform of free floor exceeds that
+radius (scipy.ndimage); reachable space is the connected component of that eroded free
+space holding the door approach points.
 """
 
 from __future__ import annotations
 
-import networkx as nx
 import numpy as np
 from scipy import ndimage
 
-from momallm_pipeline_plugins.simulator.layout import WALL_THICKNESS, FurnitureItem, Layout, RoomBox
+from momallm_pipeline_plugins.simulator.layout import FurnitureItem, RoomBox
 
 RES = 0.05  # raster cell (m)
 ROBOT_RADIUS = 0.25  # half the 0.5 m robot footprint (m)
@@ -112,63 +112,3 @@ def reachable_mask(free: np.ndarray, res: float, seeds: list[tuple[int, int]],
 
 def zone_hit(grid: Grid, mask: np.ndarray, zone: Rect) -> bool:
     return bool(mask[grid.window(zone)].any())
-
-
-# ------------------------------------------------------------------ whole-apartment checks
-
-def free_grid(layout: Layout, doors_open: bool = True, res: float = RES) -> Grid:
-    g = Grid(layout.bounds, res)
-    for r in layout.rooms:
-        g.set(room_rect(r), True)
-    if doors_open:
-        t = WALL_THICKNESS
-        for d in layout.doors:
-            cx, cy = d.center
-            hw = d.width / 2
-            g.set((cx - hw, cy - t, cx + hw, cy + t) if d.wall_axis == "x" else (cx - t, cy - hw, cx + t, cy + hw), True)
-    for f in layout.furniture:
-        g.set(f.footprint(), False)
-    return g
-
-
-def unreachable_receptacles(layout: Layout, free_standing: set[str] = frozenset({"dining_table"})) -> list[int]:
-    """Ids of receptacles whose approach zones the robot cannot reach from the doors
-    (all doors open). Empty for a good layout."""
-    g = free_grid(layout, doors_open=True)
-    seeds = [g.cell(*door_seed(d, layout.room(rid))) for d in layout.doors for rid in d.rooms if rid >= 0]
-    mask = reachable_mask(g.a, g.res, seeds)
-    bad = []
-    for f in layout.furniture:
-        if f.kind != "receptacle":
-            continue
-        zones = reach_zones(f, free_standing=f.category in free_standing)
-        if not any(zone_hit(g, mask, z) for z in zones):
-            bad.append(f.item_id)
-    return bad
-
-
-def door_graph(layout: Layout) -> nx.Graph:
-    g = nx.Graph()
-    g.add_nodes_from(r.room_id for r in layout.rooms)
-    for d in layout.doors:
-        a, b = d.rooms
-        if a >= 0 and b >= 0:
-            g.add_edge(a, b, door=d.door_id)
-    return g
-
-
-def furniture_overlaps(layout: Layout) -> list[tuple[int, int]]:
-    fs = layout.furniture
-    return [(a.item_id, b.item_id) for i, a in enumerate(fs) for b in fs[i + 1:] if overlaps(a.footprint(), b.footprint())]
-
-
-def door_zone_violations(layout: Layout) -> list[tuple[int, int]]:
-    """(item_id, door_id) pairs where furniture intrudes on a door's clear zone."""
-    out = []
-    for d in layout.doors:
-        for rid in d.rooms:
-            if rid < 0:
-                continue
-            z = door_zone(d, layout.room(rid))
-            out += [(f.item_id, d.door_id) for f in layout.furniture if overlaps(f.footprint(), z)]
-    return out
