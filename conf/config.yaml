@@ -8,7 +8,7 @@ defaults:
   - room_segmenter: door_density
   - room_classifier: embedding
   - prompt_encoder: structured
-  - planner: greedy
+  - planner: moma_llm
   - skills: default
   - llm: local
   - task: object_search

@@ -184,6 +184,8 @@ class EpisodeRunner:
         from .diagnostics import compute_diagnostics
 
         shortest = float(ground_truth.shortest_path_length)
+        # An LLM planner counts its infeasible commands itself (the paper's measure: every
+        # command that could not run, including those refused before reaching the skills).
         extra = dict(_call_optional(self.stages["planner"], "episode_extra") or {})
         extra["stages"] = {g: d["impl"] for g, d in self.stages.describe().items()}
         return EpisodeResult(
@@ -192,7 +194,8 @@ class EpisodeRunner:
             spl=metrics.spl(bool(success), shortest, totals.distance),
             low_level_steps=totals.low_level_steps, high_level_steps=len(history),
             distance_traveled=round(totals.distance, 4), object_interactions=totals.interactions,
-            infeasible_actions=totals.infeasible, shortest_path_length=shortest,
+            infeasible_actions=int(extra.get("infeasible_actions_llm", totals.infeasible)),
+            shortest_path_length=shortest,
             termination=termination, actions=[r.to_action_record() for r in history],
             trajectory=totals.trajectory,
             diagnostics=compute_diagnostics(scene_graph, ground_truth),
