@@ -15,6 +15,8 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
+from .errors import UserError
+
 log = logging.getLogger(__name__)
 
 EPISODES_FILE = "episodes.jsonl"
@@ -65,7 +67,8 @@ def read_records(path: Path) -> list[dict[str, Any]]:
             if lineno == len(lines):  # no newline after it: the write was interrupted
                 log.warning("%s:%d: ignoring a truncated last record", path, lineno)
                 continue
-            raise ValueError(f"{path}:{lineno}: malformed episode record: {exc.msg}") from exc
+            raise UserError(f"{path}:{lineno}: malformed episode record ({exc.msg}); "
+                            "fix or remove that line to resume this run") from exc
     return records
 
 

@@ -27,6 +27,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from . import metrics
 from .config import check_keys
+from .errors import UserError
 from .data import STOP, EpisodeResult, EpisodeSpec, MapState, SceneGraph, StepRecord
 from .hookspecs import STAGE_HOOKS, StageContext
 from .outputs import PLUGINS_FILE, SUMMARY_FILE, EpisodeLog, write_json_atomic
@@ -256,7 +257,18 @@ def run(cfg: DictConfig, run_dir: Path, host: PluginHost) -> dict[str, Any]:
     interrupted = False
     try:
         with terminate_as_interrupt(), RunProgress.from_config(cfg.output.progress) as progress:
+            # Build every stage now, so a bad stage config fails before any episode runs. The
+            # LLM is left to the stages that use it: a baseline run never loads a model.
+            for group in STAGE_HOOKS:
+                if group != "llm":
+                    stages[group]
             episodes = plan_episodes(stages, cfg)
+            planned = {e.episode_id for e in episodes}
+            foreign = sorted(episode_log.finished_ids - planned)
+            if foreign:
+                raise UserError(
+                    f"{run_dir / 'episodes.jsonl'} holds {len(foreign)} episode(s) this task does not plan "
+                    f"(e.g. {foreign[0]!r}): the task changed since that run; use a new run dir")
             todo = [e for e in episodes if e.episode_id not in episode_log.finished_ids]
             if len(todo) < len(episodes):
                 log.info("resuming: %d of %d episodes already finished in %s",

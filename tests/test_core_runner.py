@@ -169,3 +169,19 @@ def test_progress_is_live_only_on_a_terminal(capsys):
                                               high_level_steps=1, low_level_steps=40, distance_traveled=4.0))
     err = capsys.readouterr()
     assert "episode e0 (1/2): success" in err.out + err.err
+
+
+def test_resume_refuses_a_run_dir_of_another_task(host, conf_root, tmp_path):
+    run_dir = tmp_path / "run"
+    run(make_cfg(conf_root, "simulator.episodes=3"), run_dir, host)
+    with pytest.raises(UserError, match=r"holds 2 episode\(s\) this task does not plan \(e.g. 'line-1'\)"):
+        run(make_cfg(conf_root, "simulator.episodes=1"), run_dir, host)
+    assert len(read_records(run_dir / EPISODES_FILE)) == 3  # nothing lost
+
+
+def test_malformed_record_in_the_middle_is_a_clear_error(tmp_path):
+    from momallm_pipeline.outputs import EpisodeLog
+
+    (tmp_path / EPISODES_FILE).write_text('{"episode_id": "a"}\nnot json\n{"episode_id": "b"}\n')
+    with pytest.raises(UserError, match=r"episodes.jsonl:2: malformed episode record"):
+        EpisodeLog(tmp_path)

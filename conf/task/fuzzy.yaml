@@ -6,9 +6,9 @@ defaults:
   - _self_
 kind: fuzzy
 fuzzy_queries: ${momallm_data:planner/data/fuzzy_queries.json}  # JSON list of {query, accepted: [category, ...]}
-scene_set: procedural
-scenes: [apartment_0]
-split: test
-episodes_per_scene: 2
-max_high_level_steps: 50
-max_low_level_steps: 10000
+scene_set: procedural          # procedural | igibson_like | files
+scenes: [apartment_1]          # names in the set, or spec paths for files
+split: test                    # train | test: which scenes an empty `scenes` means
+episodes_per_scene: 2          # the paper uses 25
+max_high_level_steps: 50       # decisions per episode
+max_low_level_steps: 10000     # low-level steps per episode
