@@ -44,6 +44,7 @@ class LocalConfig(LLMConfig):
     n_threads: int = 1
     n_ctx: int = 8192
     max_tokens: int = 192
+    timeout: float = 120.0  # s; CPU decoding of a long prompt is slower than an API call
 
 
 def default_model_path(cache_dir: str | Path) -> Path:
