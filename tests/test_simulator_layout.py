@@ -188,6 +188,51 @@ def test_layout_invariants(kind, name, seed):
                 assert a.intersection(b).area < 1e-9
 
 
+def _opened_parts(lay: Layout):
+    """Floor polygons of every open container part: leaves turned 90 deg at their outer
+    hinges, drawers pulled out 0.9 of the depth."""
+    out = []
+    for f in lay.furniture:
+        w, d, _ = f.size
+        if f.articulation == "prismatic":
+            local = [(-w / 2, -d / 2 - 0.9 * d, w / 2, -d / 2)]
+        elif f.articulation == "revolute":
+            leaf = w / max(1, f.parts)
+            hinges = [-w / 2 + k * leaf if (k + 0.5) <= f.parts / 2 else -w / 2 + (k + 1) * leaf
+                      for k in range(max(1, f.parts))]
+            local = [(x - 0.02, -d / 2 - leaf, x + 0.02, -d / 2) for x in hinges]
+        else:
+            continue
+        for x0, y0, x1, y1 in local:
+            (ax, ay), (bx, by) = f.to_world(x0, y0), f.to_world(x1, y1)
+            out.append(box(min(ax, bx), min(ay, by), max(ax, bx), max(ay, by)))
+    return out
+
+
+OPEN_CASES = CASES + [("igibson_like", h, 0) for h in TEST]  # seed 0: the benchmark's layouts
+
+
+@pytest.mark.parametrize("kind,name,seed", OPEN_CASES, ids=[f"{k}-{Path(n).stem}-{s}" for k, n, s in OPEN_CASES])
+def test_doors_stay_connected_with_containers_open(kind, name, seed):
+    """A baseline opens containers and never closes them: with every container door and
+    drawer of a room open, a 0.5 m robot still gets from each door of the room to the
+    others. (Benevolence_2's washer, opened in its 1.45 m corridor, left a 0.25 m gap and
+    cut the flat in two.)"""
+    lay = _layout(kind, name, seed)
+    opened = unary_union(_opened_parts(lay))
+    for room in lay.rooms:
+        doors = [d for d in lay.doors if room.room_id in d.rooms]
+        if len(doors) < 2:
+            continue
+        floor = box(room.xmin, room.ymin, room.xmax, room.ymax).difference(
+            unary_union([box(*f.footprint()) for f in lay.furniture if f.room_id == room.room_id] + [opened]))
+        free = floor.buffer(-ROBOT_RADIUS)
+        seeds = [_door_point(d, room) for d in doors]
+        comps = [p for p in getattr(free, "geoms", [free]) if any(p.contains(q) for q in seeds)]
+        assert len(comps) == 1 and all(comps[0].contains(q) for q in seeds), \
+            f"{room.room_type} {room.room_id}: its doors are cut apart once everything is open"
+
+
 def _object_corners(o: PlacedObject, host: FurnitureItem) -> np.ndarray:
     """The object's 8 box corners in the host's local frame (x, y, z)."""
     sx, sy, sz = (v / 2 for v in o.size)

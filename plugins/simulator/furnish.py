@@ -3,7 +3,8 @@
 Items go against walls, back to the wall and front into the room, largest first. A
 candidate position is kept only if its footprint stays inside the room, overlaps no
 other item, no door clear zone and no other item's approach zone, and if after placing
-it the robot can still reach every item's front from the doors (rasterised check in
+it the robot can still reach every item's front from the doors, and still pass between the
+doors with every door and drawer of the room's furniture open (rasterised checks in
 ``layout_check``). Dining tables stand free in the room with chairs tucked at their long
 sides. Among valid positions, ones snug against a corner or a neighbour are preferred so
 kitchens form runs of units.
@@ -159,9 +160,17 @@ class RoomFurnisher:
         free = g.a.copy()
         for it in self.items + ([extra] if extra is not None else []):
             free[g.window(it.footprint())] = False
-        mask = lc.reachable_mask(free, g.res, self.seeds, radius=lc.ROBOT_RADIUS + lc.CLEARANCE + lc.GEN_MARGIN)
+        radius = lc.ROBOT_RADIUS + lc.CLEARANCE + lc.GEN_MARGIN
+        mask = lc.reachable_mask(free, g.res, self.seeds, radius=radius)
         if self.seeds and not mask.any():  # a door blocked, or doors cut off from each other
             return False
+        if len(self.seeds) > 1:  # the doors stay connected with every front open (nothing gets closed again)
+            opened = free.copy()
+            for it in self.items + ([extra] if extra is not None else []):
+                for r in lc.open_front_rects(it):
+                    opened[g.window(r)] = False
+            if not lc.reachable_mask(opened, g.res, self.seeds, radius=radius).any():
+                return False
         all_zones = self.zones + ([extra_zones] if extra_zones else [])
         return all(any(lc.zone_hit(g, mask, z) for z in zs) for zs in all_zones)
 

@@ -110,5 +110,34 @@ def reachable_mask(free: np.ndarray, res: float, seeds: list[tuple[int, int]],
     return labels == ids.pop()
 
 
+LEAF_DEPTH = 0.06  # floor strip an open revolute leaf occupies across its thickness, with slack (m)
+DRAWER_THROW = 0.9  # share of an item's depth a drawer slides out (the simulator's default extension)
+
+
+def open_front_rects(item: FurnitureItem) -> list[Rect]:
+    """Floor rectangles the open parts of an articulated item occupy: each revolute leaf
+    turned 90 deg at its outer hinge (a strip as long as the leaf, out from the front), or
+    the drawers pulled out across the whole front. Empty for items that do not open."""
+    if item.articulation not in ("revolute", "prismatic"):
+        return []
+    w, d, _ = item.size
+    if item.articulation == "prismatic":
+        local = [(-w / 2, -d / 2 - DRAWER_THROW * d, w / 2, -d / 2)]
+    else:
+        parts = max(1, item.parts)
+        leaf = w / parts
+        local = []
+        for k in range(parts):
+            left = -w / 2 + k * leaf
+            x = left if (k + 0.5) <= parts / 2.0 else left + leaf  # hinge at the outer edge
+            local.append((x - LEAF_DEPTH / 2, -d / 2 - leaf, x + LEAF_DEPTH / 2, -d / 2))
+    out = []
+    for x0, y0, x1, y1 in local:
+        corners = np.array([item.to_world(x0, y0), item.to_world(x1, y1)])
+        out.append((float(corners[:, 0].min()), float(corners[:, 1].min()),
+                    float(corners[:, 0].max()), float(corners[:, 1].max())))
+    return out
+
+
 def zone_hit(grid: Grid, mask: np.ndarray, zone: Rect) -> bool:
     return bool(mask[grid.window(zone)].any())
