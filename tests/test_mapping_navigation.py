@@ -95,3 +95,21 @@ def test_door_footprint_axes():
     assert abs(normal[0]) == pytest.approx(1.0, abs=1e-6)
     assert centre == pytest.approx(FRAME.to_world(fp).mean(axis=0))
     assert nav.footprint_axes(np.array([[1, 1], [1, 2], [2, 1], [2, 2]]), FRAME) is None
+
+
+def test_door_standing_cells_outside_both_possible_sweeps():
+    """A closed 0.9 m leaf along x at y = 0 (hinge side unknown): the cells kept are farther
+    than leaf length + clearance from both of its ends, on both sides."""
+    frame = GridFrame(origin=(-3.0, -3.0), cell_size=0.075, shape=(80, 80))
+    xs = np.arange(0.0, 0.9 + 1e-9, 0.075)
+    fp = np.unique(frame.to_cell(np.stack([xs, np.zeros_like(xs)], -1)), axis=0)
+    region = np.ones(frame.shape, dtype=bool)
+    clear = nav.outside_door_sweep(region, frame, fp, clearance=0.3)
+    pts = frame.to_world(np.argwhere(np.ones(frame.shape, dtype=bool))).reshape(80, 80, 2)
+    ends = frame.to_world(fp[[0, -1]])
+    reach = float(ends[1, 0] - ends[0, 0]) + 0.3
+    d = np.minimum(np.linalg.norm(pts - ends[0], axis=-1), np.linalg.norm(pts - ends[1], axis=-1))
+    assert np.array_equal(clear, d >= reach)
+    assert clear[tuple(frame.to_cell((0.45, 1.5)))] and clear[tuple(frame.to_cell((0.45, -1.5)))]
+    assert not clear[tuple(frame.to_cell((0.45, 0.6)))]  # in front of the door, inside the sweep
+    assert nav.outside_door_sweep(region, frame, fp[:2], 0.3) is None  # too small to give an axis

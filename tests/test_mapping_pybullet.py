@@ -88,6 +88,13 @@ def test_skills_open_a_real_door_and_the_map_lets_a_path_through(world):
     result = skills.execute(Action("go_to_and_open", "room", "door", target_id=iid), one_room_scene_graph(mapper.state))
     assert result.status == "success", result.reason
     assert sim.world.instances[iid].is_open and mapper.state.objects[iid].is_open
+    # The leaf went into the room the layout hangs the door for (the skill stood clear of
+    # its sweep, so it did not have to swing the other way, e.g. into a corridor).
+    door = sim.world.instances[iid].door
+    boxes = sim.world.boxes()
+    leaf = boxes["centre"][np.nonzero(boxes["uid"] == sim.world.instances[iid].uid)[0][0], :2]
+    into = np.asarray(sim.world.layout.room(door.swing_into).center)
+    assert np.dot(leaf - np.asarray(door.center), into - np.asarray(door.center)) > 0
     st = mapper.state
     cells = st.frame.to_cell(before)
     assert (st.occupancy[cells[:, 0], cells[:, 1]] != OCCUPIED).mean() > 0.8

@@ -212,16 +212,20 @@ def test_closed_door_blocks_the_way_and_an_open_one_does_not(sim):
     assert not all(sim.set_robot_pose(p) for p in line)
 
 
-def test_door_swings_away_from_the_robot(sim):
+def test_door_swings_into_its_swing_room(sim):
+    """A room door swings into ``swing_into`` (the bedroom here), whichever side the robot
+    opens it from; only when the robot stands in that sweep does it swing the other way.
+    (Swinging away from the robot put leaves into corridors and closed them.)"""
     sim.load_scene(inline(two_rooms()))
     door = iid_of(sim, "door")
-    for x, side in ((3.3, 1.0), (4.8, -1.0)):  # robot in the kitchen, then in the bedroom
+    # kitchen side; bedroom side clear of the sweep (1.5 m from the hinge); bedroom side in the sweep
+    for x, side in ((3.3, 1.0), (5.5, 1.0), (4.8, -1.0)):
         sim.world.close_all()
-        assert sim.set_robot_pose(Pose2D(x, 1.5, 0.0 if side > 0 else math.pi))
+        assert sim.set_robot_pose(Pose2D(x, 1.5, 0.0 if x < 4.05 else math.pi))  # facing the door
         assert sim.open(door)[0]
         leaf = sim.world.boxes()
         k = np.nonzero(leaf["uid"] == sim.world.instances[door].uid)[0][0]
-        assert np.sign(leaf["centre"][k, 0] - 4.05) == side  # the leaf went to the far room
+        assert np.sign(leaf["centre"][k, 0] - 4.05) == side, x
 
 
 def test_opening_a_cabinet_reveals_its_contents(sim):

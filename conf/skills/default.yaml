@@ -15,6 +15,7 @@ interact_min_distance: 0.8  # ... and no closer, so a swinging container front m
 door_cone_deg: 50.0         # doors: stand within this angle of the door's normal
 front_cone_deg: 60.0        # containers: stand within this angle of the side they were seen from
 door_step_through: 1.0      # after opening a door, drive this far past it
+sweep_margin: 0.05          # doors: first try to stand this far beyond the leaf's possible sweep (plus robot_radius)
 frontier_radius: 0.4        # explore stops within this distance of the frontier point ...
 frontier_seen_radius: 0.5   # ... or as soon as no unexplored cell is left this close to it
 max_replans: 15             # re-plans per skill (path blocked in the map, or a collision) before giving up

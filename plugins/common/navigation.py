@@ -294,6 +294,29 @@ def object_region(cost: CostMap, occupancy: np.ndarray, target_xy: tuple[float, 
     return goal_region(cost, occupancy, target_xy, radius, footprint, min_distance)
 
 
+def outside_door_sweep(region: np.ndarray, frame: GridFrame, footprint: np.ndarray, clearance: float) -> np.ndarray | None:
+    """The cells of ``region`` outside both discs a closed door leaf (its BEV ``footprint``)
+    could sweep when it opens: centred on either end of the leaf (the hinge is not known),
+    radius the leaf's length plus ``clearance`` (the robot's radius and a margin). None when
+    the footprint gives no leaf axis."""
+    axes = footprint_axes(footprint, frame)
+    if axes is None:
+        return None
+    centre, normal = axes
+    along = np.array([-normal[1], normal[0]])
+    t = (frame.to_world(footprint) - centre) @ along
+    ends = centre + np.outer([t.min(), t.max()], along)
+    reach = float(t.max() - t.min()) + clearance
+    out = region.copy()
+    cells = np.argwhere(region)
+    if len(cells) == 0:
+        return out
+    pts = frame.to_world(cells)
+    inside = (np.linalg.norm(pts[:, None, :] - ends[None, :, :], axis=-1) < reach).any(axis=1)
+    out[cells[inside, 0], cells[inside, 1]] = False
+    return out
+
+
 def restrict_to_cone(region: np.ndarray, frame: GridFrame, apex_xy: tuple[float, float], direction: np.ndarray,
                      max_angle_deg: float, one_sided: bool = False) -> np.ndarray:
     """The cells of ``region`` within ``max_angle_deg`` of ``direction`` seen from ``apex_xy``

@@ -4,7 +4,7 @@ A part is opened by setting its joint to the open limit (doors 90 deg, drawers p
 in three increments; at each increment the moving links are tested against the robot
 and nearby bodies with ``getClosestPoints``. Anything in the way stops the motion, the
 part returns to where it was, and the reason names the blocker. A room door swings
-away from the robot when that side is clear, else towards it.
+into its ``swing_into`` room when that side is clear, else the other way.
 """
 
 from __future__ import annotations
@@ -127,17 +127,25 @@ def move_parts(world: BulletWorld, inst: Instance, robot: KinematicBase, target:
 
 
 def open_targets(world: BulletWorld, inst: Instance, pose: Pose2D) -> list[list[float]]:
-    """Joint targets to try, best first. A room door prefers to swing away from the robot."""
+    """Joint targets to try, best first. A room door swings into the room the layout hangs
+    it for (``DoorSlot.swing_into``: a room, not the corridor, so an open leaf never closes a
+    passage); only when that side is blocked (the robot stands in the sweep) does it swing
+    the other way. A door to the outside, or one whose swing room is unknown, swings away
+    from the robot."""
     if inst.kind != "door":
         return [[p.open_values[0] for p in inst.parts]]
     d = inst.door
     sign = 1.0 if d.hinge == "min" else -1.0
     e = np.array([sign, 0.0]) if d.wall_axis == "x" else np.array([0.0, sign])
-    side = np.array([pose.x, pose.y]) - np.asarray(d.center)
+    into = next((r for r in world.layout.rooms if r.room_id == d.swing_into), None)
+    if into is not None:
+        side = np.asarray(d.center) - np.asarray(into.center)  # "away" from the swing room's side
+    else:
+        side = np.array([pose.x, pose.y]) - np.asarray(d.center)
 
-    def towards_robot(angle: float) -> float:
+    def towards_side(angle: float) -> float:
         c, s = math.cos(angle), math.sin(angle)
         return float(np.dot([c * e[0] - s * e[1], s * e[0] + c * e[1]], side))
 
-    values = sorted(inst.parts[0].open_values, key=towards_robot)
+    values = sorted(inst.parts[0].open_values, key=towards_side)
     return [[v] for v in values]

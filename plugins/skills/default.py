@@ -41,6 +41,7 @@ class DefaultSkillsConfig(StageConfig):
     door_cone_deg: float = 50.0  # doors: stand within this angle of the door's normal
     front_cone_deg: float = 60.0  # containers: stand within this angle of the side it was seen from
     door_step_through: float = 1.0  # after opening a door, drive this far past it
+    sweep_margin: float = 0.05  # doors: prefer standing this much beyond the leaf's sweep (+ robot radius)
     frontier_radius: float = 0.4  # explore ends within this distance of the frontier point ...
     frontier_seen_radius: float = 0.5  # ... or once no unexplored cell is left this close to it
     max_replans: int = 15  # re-plans per skill (path blocked in the map or a collision) before it gives up
@@ -132,7 +133,7 @@ class DefaultSkills:
             cone, cone_deg = self._viewpoint_direction(iid, xy), float(self.cfg.front_cone_deg)
         min_d = float(self.cfg.interact_min_distance) if not is_door else float(self.cfg.navigate_min_distance)
         ok, why = self._approach(iid, xy, self.cfg.interact_radius, min_d, cone=cone, cone_deg=cone_deg,
-                                 one_sided=not is_door)
+                                 one_sided=not is_door, sweep=is_door and opening)
         if not ok:
             return "failure", why
         motion = self.motion
@@ -227,9 +228,12 @@ class DefaultSkills:
         return d / n if n > 1e-6 else None
 
     def _approach(self, iid: int, xy, radius: float, min_distance: float, cone=None, cone_deg: float = 90.0,
-                  one_sided: bool = False) -> tuple[bool, str]:
+                  one_sided: bool = False, sweep: bool = False) -> tuple[bool, str]:
         """Drive into the region around an object (optionally within a cone around a
-        direction; the whole region if the cone holds no free cell), then face it."""
+        direction; the whole region if the cone holds no free cell), then face it. With
+        ``sweep`` (opening a door) the cells clear of the leaf's possible sweep come first:
+        the hinge side is not visible, and a door that swings towards a robot standing in
+        its sweep either fails or swings the other way, e.g. into a corridor it then closes."""
 
         def region(state: MapState, cost: nav.CostMap) -> np.ndarray:
             seen = state.objects.get(iid)
@@ -237,7 +241,14 @@ class DefaultSkills:
             full = nav.object_region(cost, state.occupancy, tuple(xy), radius, fp, min_distance)
             if cone is None or not full.any():
                 return [full]
-            return [nav.restrict_to_cone(full, state.frame, tuple(xy), cone, cone_deg, one_sided), full]
+            coned = nav.restrict_to_cone(full, state.frame, tuple(xy), cone, cone_deg, one_sided)
+            out = [coned, full]
+            if sweep and fp is not None:
+                clear = nav.outside_door_sweep(coned, state.frame, fp,
+                                               float(self.cfg.robot_radius) + float(self.cfg.sweep_margin))
+                if clear is not None:
+                    out.insert(0, clear)
+            return out
 
         ok, why = self._go(region, "the object", face=xy)
         return ok, why
