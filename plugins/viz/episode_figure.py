@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from momallm_pipeline.data import UNEXPLORED
 from momallm_pipeline.hookspecs import hookimpl
 
 #: run_dir -> whether figures are wanted (set at run start; default on).
@@ -63,17 +64,22 @@ def target_locations(ground_truth, map_state, accepted) -> np.ndarray:
     return np.asarray(pts, dtype=float).reshape(-1, 2)
 
 
-def _crop(ax, map_state, traj: np.ndarray, targets: np.ndarray, margin: float = 1.0) -> None:
-    """Zoom to what matters: the explored cells, the path and the targets."""
-    cells = np.argwhere(map_state.occupancy != 0)
-    pts = [map_state.frame.to_world(cells)] if len(cells) else []
+def _bounds(map_state, traj: np.ndarray, targets: np.ndarray, margin: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """World box of what matters: the explored cells, the path and the targets (the whole
+    grid when there is none of them)."""
+    frame = map_state.frame
+    cells = np.argwhere(map_state.occupancy != UNEXPLORED)
+    pts = [frame.to_world(cells)] if len(cells) else []
     pts += [p for p in (traj, targets) if len(p)]
     if not pts:
-        return
+        lo = np.asarray(frame.origin, dtype=float)
+        return lo, lo + np.asarray(frame.shape) * frame.cell_size
     allp = np.concatenate(pts)
-    lo, hi = allp.min(axis=0) - margin, allp.max(axis=0) + margin
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
+    return allp.min(axis=0) - margin, allp.max(axis=0) + margin
+
+
+MAP_HEIGHT_IN = 7.0  # inches of the map panel; its width follows the cropped map's aspect
+TEXT_WIDTH_IN = 4.3  # inches of the action list beside it
 
 
 def draw_episode(path: Path, episode, result, map_state, ground_truth, steps: list[Any]) -> Path:
@@ -87,22 +93,27 @@ def draw_episode(path: Path, episode, result, map_state, ground_truth, steps: li
     nx, ny = frame.shape
     x0, y0 = frame.origin
     extent = (x0, x0 + nx * frame.cell_size, y0, y0 + ny * frame.cell_size)
-    fig, (ax, side) = plt.subplots(1, 2, figsize=(13, 7), gridspec_kw={"width_ratios": [2.2, 1]})
+    traj = np.asarray(result.trajectory, dtype=float).reshape(-1, 2)
+    accepted = set(episode.accepted_categories)
+    targets = target_locations(ground_truth, map_state, accepted)
+    lo, hi = _bounds(map_state, traj, targets)
+    # The figure takes the cropped map's shape, so the map fills its panel instead of
+    # floating in white margins (a wide flat in a fixed-size figure used a third of it).
+    map_w = float(np.clip(MAP_HEIGHT_IN * (hi[0] - lo[0]) / max(hi[1] - lo[1], 1e-6), 3.5, 16.0))
+    fig, (ax, side) = plt.subplots(1, 2, figsize=(map_w + TEXT_WIDTH_IN, MAP_HEIGHT_IN + 0.6),
+                                   gridspec_kw={"width_ratios": [map_w, TEXT_WIDTH_IN]})
     cmap = ListedColormap(["#d9d9d9", "#ffffff", "#252525"])  # unexplored, free, occupied
     ax.imshow(map_state.occupancy.T, origin="lower", extent=extent, cmap=cmap, vmin=0, vmax=2,
               interpolation="nearest")
 
-    accepted = set(episode.accepted_categories)
     for o in map_state.objects.values():
         colour = "#e31a1c" if o.category in accepted else ("#6a3d9a" if o.kind == "door" else "#1f78b4")
         ax.plot(o.position[0], o.position[1], "s", ms=3, color=colour, alpha=0.7)
 
-    traj = np.asarray(result.trajectory, dtype=float).reshape(-1, 2)
     if len(traj):
         ax.plot(traj[:, 0], traj[:, 1], "-", color="#3182bd", lw=1.6, label="robot path")
         ax.plot(traj[0, 0], traj[0, 1], "o", ms=9, mfc="none", mec="#3182bd", mew=2, label="start")
 
-    targets = target_locations(ground_truth, map_state, accepted)
     if len(targets):
         ax.plot(targets[:, 0], targets[:, 1], "*", ms=18, color="#e31a1c", mec="k", label=f"{episode.target} (true)")
 
@@ -122,10 +133,11 @@ def draw_episode(path: Path, episode, result, map_state, ground_truth, steps: li
     if not steps:  # steps were not recorded (e.g. figure drawn outside a run): use the record
         lines = [f"{n:>2}. {a['call']}  [{a['result']}]" for n, a in enumerate(result.actions, 1)]
 
-    _crop(ax, map_state, traj, targets)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
     outcome = "SUCCESS" if result.success else "FAILURE"
-    ax.set_title(f"{episode.episode_id}: {episode.instruction} in {episode.scene}: {outcome} "
-                 f"({result.termination})", fontsize=10, color="#1a9850" if result.success else "#d73027")
+    fig.suptitle(f"{episode.episode_id}: {episode.instruction} in {episode.scene}: {outcome} "
+                 f"({result.termination})", fontsize=11, color="#1a9850" if result.success else "#d73027")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
@@ -141,6 +153,6 @@ def draw_episode(path: Path, episode, result, map_state, ground_truth, steps: li
               transform=side.transAxes)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight", pad_inches=0.15)
     plt.close(fig)
     return path
