@@ -144,7 +144,14 @@ def test_navigate_explore_and_done():
         res = skills.execute(Action("explore", "living room", target_id=f.frontier_id, point=f.point), sg)
         assert res.status in ("success", "failure") and res.reason is not None
         if res.status == "success":
-            assert world.pose.distance_to(*f.point) <= 0.4 + 0.11
+            # The named frontier, or (when it cannot be reached) another one of its room.
+            same_room = [g.point for g in sg.frontiers if g.room_id == f.room_id]
+            if res.reason == "reached the frontier":
+                assert min(world.pose.distance_to(*p) for p in same_room) <= 0.4 + 0.11
+            else:  # seen into while driving there: that frontier's unexplored space is gone
+                assert res.reason == "explored the frontier on the way"
+                seen_r = float(skills.cfg.frontier_seen_radius)
+                assert any(not nav.unexplored_near(mapper.state, p, seen_r) for p in same_room)
 
     # done fails while no instance of the target category has been seen.
     world2, mapper2, skills2, ep2, _ = setup(target="toaster")

@@ -163,23 +163,43 @@ class DefaultSkills:
             return "invalid_argument", point
         radius = float(self.cfg.frontier_radius)
         seen_r = float(self.cfg.frontier_seen_radius)
-        explored = {"early": False}
-
-        def resolved(state: MapState) -> bool:
-            done = not nav.unexplored_near(state, point, seen_r)
-            explored["early"] |= done
-            return done
-
-        if resolved(self.motion.mapper.state):  # type: ignore[union-attr]
+        state = self.motion.mapper.state  # type: ignore[union-attr]
+        if not nav.unexplored_near(state, point, seen_r):
             return "invalid_argument", "that frontier is already explored"
-        ok, why = self._go(lambda st, cost: [nav.point_region(cost, point, radius)], "the frontier",
-                           face=None, resolved=resolved)
-        if not ok:
-            return "failure", why
-        if explored["early"]:
-            return "success", "explored the frontier on the way"
-        self._face_unexplored()
-        return "success", "reached the frontier"
+        # explore(room) means the room's unexplored space: when the chosen frontier cannot be
+        # reached (e.g. its medoid lies behind furniture), the room's other frontiers are
+        # tried in order of path distance before the skill reports failure.
+        why = "no path to the frontier"
+        for candidate in [point] + self._other_frontiers(point, sg):
+            if candidate is not point and not nav.unexplored_near(self.motion.mapper.state, candidate, seen_r):
+                continue
+            explored = {"early": False}
+
+            def resolved(st: MapState, target=candidate, flag=explored) -> bool:
+                done = not nav.unexplored_near(st, target, seen_r)
+                flag["early"] |= done
+                return done
+
+            ok, why = self._go(lambda st, cost, target=candidate: [nav.point_region(cost, target, radius)],
+                               "the frontier", face=None, resolved=resolved)
+            if not ok:
+                continue
+            if explored["early"]:
+                return "success", "explored the frontier on the way"
+            self._face_unexplored()
+            return "success", "reached the frontier"
+        return "failure", why
+
+    def _other_frontiers(self, point, sg: SceneGraph) -> list[tuple[float, float]]:
+        """The other frontiers of the room that holds ``point``'s frontier, leading out first,
+        each kind by path distance from the robot."""
+        if not sg.frontiers:
+            return []
+        chosen = min(sg.frontiers, key=lambda f: math.dist(f.point, point))
+        pose = self.motion.pose  # type: ignore[union-attr]
+        others = [f for f in sg.frontiers if f.room_id == chosen.room_id and f is not chosen]
+        others.sort(key=lambda f: (f.kind != "leading_out", sg.path_distance(pose.xy, f.point)))
+        return [tuple(map(float, f.point)) for f in others]
 
     def _done(self, action: Action, sg: SceneGraph) -> tuple[str, str]:
         assert self.motion is not None and self.episode is not None
