@@ -22,37 +22,27 @@ from momallm_pipeline_plugins.common import navigation as nav
 
 @dataclass
 class GreedyConfig(StageConfig):
-    """Greedy planner. The cost map and standing radii are taken from the ``skills`` config
-    when it has them (so the ranking matches what the skills will drive); these are the
-    fall-backs. Distances in metres, costs per cell (free = 1)."""
+    """Greedy planner. Standing radii and cost-map weights are read from the ``skills``
+    config (so the ranking matches what the skills will drive), falling back to the
+    defaults of ``candidates.RegionParams`` and ``navigation.CostParams`` for skill
+    executors that do not have them. Distances in metres."""
 
     impl: str = "greedy"
     revisit_radius: float = 0.75  # skip frontiers this close to an earlier explore target
-    frontier_radius: float = 0.4
-    interact_radius: float = 1.4
-    interact_min_distance: float = 0.8
-    unexplored_cost: float = 5.0
-    lethal_radius: float = 0.28
-    inflation_radius: float = 0.4
-    inflation_cost: float = 100.0
-    margin: float = 0.3
-    margin_cost: float = 4.0
 
 
 def settings(config, context) -> tuple[cand.RegionParams, nav.CostParams]:
-    """Region and cost parameters: the skills' values where present, else the planner's."""
-    skills = {}
+    """Region and cost parameters: the skills' values where present, else the defaults."""
     root = getattr(context, "root_config", None)
-    if root is not None and root.get("skills") is not None:
-        skills = root.skills
+    skills = root.skills if root is not None and root.get("skills") is not None else {}
 
-    def pick(key):
-        return float(skills[key]) if key in skills else float(config[key])
+    def pick(params, key):
+        return float(skills[key]) if key in skills else params.__dataclass_fields__[key].default
 
-    regions = cand.RegionParams(frontier_radius=pick("frontier_radius"), interact_radius=pick("interact_radius"),
-                                interact_min_distance=pick("interact_min_distance"),
+    region_keys = ("frontier_radius", "interact_radius", "interact_min_distance")
+    regions = cand.RegionParams(**{k: pick(cand.RegionParams, k) for k in region_keys},
                                 revisit_radius=float(config.revisit_radius))
-    costs = nav.CostParams(**{k: pick(k) for k in nav.CostParams.__dataclass_fields__})
+    costs = nav.CostParams(**{k: pick(nav.CostParams, k) for k in nav.CostParams.__dataclass_fields__})
     return regions, costs
 
 
