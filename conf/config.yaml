@@ -28,6 +28,19 @@ hydra:
     footer: |
       Outputs go to outputs/runs/ (single runs) and outputs/multirun/ (sweeps).
       Aggregate results with `momallm-report DIR...`.
+    template: |
+      ${hydra.help.header}
+      == Configuration groups ==
+      Compose your configuration from those groups (GROUP=OPTION)
+
+      ${momallm_group_options:}
+
+      == Config ==
+      Override anything in the config (foo.bar=value)
+
+      $CONFIG
+
+      ${hydra.help.footer}
   run:
     dir: outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:

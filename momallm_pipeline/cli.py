@@ -36,6 +36,7 @@ def main() -> None:
         host = _load_host()
     except PluginError as exc:
         raise _fail(str(exc)) from None
+    _register_help_resolver()
 
     @hydra.main(version_base="1.3", config_path=f"pkg://{CONFIG_MODULE}", config_name="config")
     def _run(cfg) -> float:
@@ -55,15 +56,34 @@ def main() -> None:
     _run()
 
 
+def _options_of(loader) -> dict[str, list[str]]:
+    """Every option of every config group that the loader's search path (plugins included)
+    sees, without the ``<impl>_schema`` entries that only type the YAML files."""
+    return {g: [o for o in loader.get_group_options(g) if not o.endswith("_schema")]
+            for g in sorted(loader.list_groups("")) if g != "hydra"}
+
+
 def _group_options() -> dict[str, list[str]]:
-    """Every option of every config group, as Hydra's search path (plugins included) sees it."""
     from hydra import initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
 
     with initialize_config_module(config_module=CONFIG_MODULE, version_base="1.3"):
-        loader = GlobalHydra.instance().config_loader()
-        return {g: [o for o in loader.get_group_options(g) if not o.endswith("_schema")]
-                for g in sorted(loader.list_groups("")) if g != "hydra"}
+        return _options_of(GlobalHydra.instance().config_loader())
+
+
+def _help_group_options() -> str:
+    """``${momallm_group_options:}`` in ``hydra.help.template``: the groups for ``--help``."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    options = _options_of(GlobalHydra.instance().config_loader())
+    return "\n".join(f"{group}: {', '.join(names)}" for group, names in options.items())
+
+
+def _register_help_resolver() -> None:
+    from omegaconf import OmegaConf
+
+    if not OmegaConf.has_resolver("momallm_group_options"):
+        OmegaConf.register_new_resolver("momallm_group_options", _help_group_options)
 
 
 def plugins_main(argv: list[str] | None = None) -> None:

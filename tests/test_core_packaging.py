@@ -58,7 +58,10 @@ def test_wheel_contains_plugins_and_conf_under_their_package_names(fresh_venv):
 def test_cli_help_cfg_and_plugins_after_plain_install(fresh_venv):
     venv, tmp, env = fresh_venv
     help_text = sh(venv / "bin" / "momallm", "--help", cwd=tmp, env=env).stdout
-    assert "== Configuration groups ==" in help_text and "planner:" in help_text and "greedy" in help_text
+    assert "== Configuration groups ==" in help_text
+    planner_line = next(line for line in help_text.splitlines() if line.startswith("planner: "))
+    assert {"greedy", "moma_llm", "random", "explore_first"} <= set(planner_line[9:].split(", "))
+    assert "_schema" not in help_text
     job = sh(venv / "bin" / "momallm", "--cfg", "job", cwd=tmp, env=env).stdout
     assert "impl: voxel_bev" in job and "seed: 0" in job
     listing = sh(venv / "bin" / "momallm-plugins", cwd=tmp, env=env).stdout
