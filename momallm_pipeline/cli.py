@@ -15,7 +15,8 @@ log = logging.getLogger("momallm_pipeline")
 
 
 def _fail(message: str) -> "SystemExit":
-    print(f"momallm: error: {message}", file=sys.stderr)
+    first = message.strip().splitlines()[0] if message.strip() else "unknown error"
+    print(f"momallm: error: {first}", file=sys.stderr)
     return SystemExit(2)
 
 
@@ -31,6 +32,7 @@ def main() -> None:
     """``momallm [overrides...]``: compose the config and run the episodes."""
     import hydra
     from hydra.core.hydra_config import HydraConfig
+    from omegaconf.errors import OmegaConfBaseException
 
     try:
         host = _load_host()
@@ -45,7 +47,7 @@ def main() -> None:
         run_dir = Path(HydraConfig.get().runtime.output_dir)
         try:
             summary = run(cfg, run_dir, host)
-        except (PluginError, UserError) as exc:
+        except (PluginError, UserError, OmegaConfBaseException) as exc:
             raise _fail(str(exc)) from None
         except KeyboardInterrupt:
             raise SystemExit(130) from None

@@ -86,6 +86,7 @@ def schema_name(impl: str) -> str:
 
 def store_schemas(registry) -> None:
     """Put the root schema and every stage implementation's schema in Hydra's ConfigStore."""
+    register_resolvers()
     cs = ConfigStore.instance()
     cs.store(name="momallm_root_schema", node=RootConfig)
     cs.store(group="task", name="task_schema", node=TaskConfig)
@@ -127,3 +128,34 @@ def check_keys(cfg, registry) -> None:
         if node is None or node.get("impl") not in impls:
             continue
         unknown(node, impls[node.impl].entry.schema or StageConfig, group)
+
+
+PKG_FILE_RESOLVER = "pkg_file"
+
+
+def package_file(package: str, relative: str) -> str:
+    """``${pkg_file:PACKAGE,RELATIVE}`` in a config: the absolute path of a data file shipped
+    inside an installed package, since a config cannot know where packages are installed."""
+    from importlib.resources import files
+    from pathlib import Path
+
+    from .errors import UserError
+
+    where = f"${{{PKG_FILE_RESOLVER}:{package},{relative}}}"
+    rel = str(relative).strip().lstrip("/")
+    if not rel or ".." in Path(rel).parts:
+        raise UserError(f"{where}: expected a path inside the package {package}")
+    try:
+        path = Path(str(files(str(package)).joinpath(rel)))
+    except ModuleNotFoundError:
+        raise UserError(f"{where}: no installed package {package!r}") from None
+    if not path.is_file():
+        raise UserError(f"{where}: no such data file ({path})")
+    return str(path)
+
+
+def register_resolvers() -> None:
+    from omegaconf import OmegaConf
+
+    if not OmegaConf.has_resolver(PKG_FILE_RESOLVER):
+        OmegaConf.register_new_resolver(PKG_FILE_RESOLVER, package_file)

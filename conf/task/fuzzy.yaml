@@ -5,7 +5,7 @@ defaults:
   - task_schema
   - _self_
 kind: fuzzy
-fuzzy_queries: ${momallm_data:planner/data/fuzzy_queries.json}  # JSON list of {query, accepted: [category, ...]}
+fuzzy_queries: ${pkg_file:momallm_pipeline_plugins,planner/data/fuzzy_queries.json}  # JSON list of {query, accepted: [category, ...]}
 scene_set: procedural          # procedural | igibson_like | files
 scenes: [apartment_1]          # names in the set, or spec paths for files
 split: test                    # train | test: which scenes an empty `scenes` means

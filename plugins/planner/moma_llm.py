@@ -26,7 +26,6 @@ from momallm_pipeline.data import STOP, Action, EpisodeSpec, SceneGraph, SkillRe
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
 from momallm_pipeline.errors import UserError
 
-from momallm_pipeline_plugins.common import data_files as _data_files  # noqa: F401 - registers ${momallm_data:...} for conf/task/fuzzy.yaml
 
 PLANNER_VERSION = "moma_llm-1"
 
