@@ -23,7 +23,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 from momallm_pipeline.data import OCCUPIED, UNEXPLORED, GridFrame, MapState, Pose2D
 
@@ -65,6 +64,8 @@ class CostMap:
 def build_cost_map(occupancy: np.ndarray, frame: GridFrame, params: CostParams = CostParams()) -> CostMap:
     occupied = occupancy == OCCUPIED
     if occupied.any():
+        from scipy import ndimage  # here, not at the top: planners import this module at CLI start
+
         clearance = ndimage.distance_transform_edt(~occupied) * frame.cell_size
     else:
         clearance = np.full(occupancy.shape, np.inf)
