@@ -139,7 +139,6 @@ class EpisodeRunner:
         totals.add(skills.reset(episode))
         history: list[StepRecord] = []
         success, termination = False, "high_level_budget"
-        scene_graph: SceneGraph | None = None
         for step in range(int(task.max_high_level_steps)):
             map_state = mapper.state
             if planner.stops_when_target_seen and target_seen(map_state, episode):
