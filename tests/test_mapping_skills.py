@@ -148,8 +148,8 @@ def test_navigate_explore_and_done():
             same_room = [g.point for g in sg.frontiers if g.room_id == f.room_id]
             if res.reason == "reached the frontier":
                 assert min(world.pose.distance_to(*p) for p in same_room) <= 0.4 + 0.11
-            else:  # seen into while driving there: that frontier's unexplored space is gone
-                assert res.reason == "explored the frontier on the way"
+            else:  # seen into on the way, or from a step back: that frontier's unexplored space is gone
+                assert res.reason in ("explored the frontier on the way", "looked at the frontier from a step back")
                 seen_r = float(skills.cfg.frontier_seen_radius)
                 assert any(not nav.unexplored_near(mapper.state, p, seen_r) for p in same_room)
 
@@ -157,3 +157,4 @@ def test_navigate_explore_and_done():
     world2, mapper2, skills2, ep2, _ = setup(target="toaster")
     skills2.reset(ep2)
     assert skills2.execute(Action("done"), scene_graph(mapper2)).status == "failure"
+

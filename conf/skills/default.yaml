@@ -18,6 +18,8 @@ door_step_through: 1.0      # after opening a door, drive this far past it
 sweep_margin: 0.05          # doors: first try to stand this far beyond the leaf's possible sweep (plus robot_radius)
 frontier_radius: 0.4        # explore stops within this distance of the frontier point ...
 frontier_seen_radius: 0.5   # ... or as soon as no unexplored cell is left this close to it
+frontier_view_min: 0.6      # already standing on a frontier that stays open: look at it from at least this far ...
+frontier_view_max: 1.3      # ... and at most this far (the camera cannot see the floor at its feet)
 max_replans: 15             # re-plans per skill (path blocked in the map, or a collision) before giving up
 robot_radius: 0.25          # base radius: where a collision is recorded ahead of the centre
 unexplored_cost: 5.0        # cost of an unexplored cell

@@ -44,6 +44,8 @@ class DefaultSkillsConfig(StageConfig):
     sweep_margin: float = 0.05  # doors: prefer standing this much beyond the leaf's sweep (+ robot radius)
     frontier_radius: float = 0.4  # explore ends within this distance of the frontier point ...
     frontier_seen_radius: float = 0.5  # ... or once no unexplored cell is left this close to it
+    frontier_view_min: float = 0.6  # already standing on a frontier that stays open: look at it from at least this far ...
+    frontier_view_max: float = 1.3  # ... and at most this far (the camera cannot see the floor at its feet)
     max_replans: int = 15  # re-plans per skill (path blocked in the map or a collision) before it gives up
     robot_radius: float = 0.25  # base radius: a collision is recorded this far ahead of the centre
     unexplored_cost: float = 5.0
@@ -180,6 +182,7 @@ class DefaultSkills:
                 flag["early"] |= done
                 return done
 
+            start = self.motion.pose.xy  # type: ignore[union-attr]
             ok, why = self._go(lambda st, cost, target=candidate: [nav.point_region(cost, target, radius)],
                                "the frontier", face=None, resolved=resolved)
             if not ok:
@@ -187,8 +190,21 @@ class DefaultSkills:
             if explored["early"]:
                 return "success", "explored the frontier on the way"
             self._face_unexplored()
+            stood_on_it = math.dist(start, self.motion.pose.xy) < 0.05  # type: ignore[union-attr]
+            if stood_on_it and nav.unexplored_near(self.motion.mapper.state, candidate, seen_r) \
+                    and self._look_at(candidate):
+                return "success", "looked at the frontier from a step back"
             return "success", "reached the frontier"
         return "failure", why
+
+    def _look_at(self, point) -> bool:
+        """Step back to a spot that sees ``point`` and face it. Standing on a frontier does not
+        always reveal it: the head camera cannot see the floor within ~0.4 m of the base, so
+        the unexplored ring around a spot the robot turned on stays open until seen from afar."""
+        lo, hi = float(self.cfg.frontier_view_min), float(self.cfg.frontier_view_max)
+        ok, _ = self._go(lambda st, cost: [nav.goal_region(cost, st.occupancy, tuple(point), hi, None, lo)],
+                         "a spot that sees the frontier", face=tuple(point))
+        return ok and not nav.unexplored_near(self.motion.mapper.state, point, float(self.cfg.frontier_seen_radius))
 
     def _other_frontiers(self, point, sg: SceneGraph) -> list[tuple[float, float]]:
         """The other frontiers of the room that holds ``point``'s frontier, leading out first,
