@@ -11,7 +11,7 @@ model_cache_dir: ~/.cache/momallm-pipeline/models  # where the packaged model is
 n_threads: 1              # CPU threads used by llama.cpp
 n_ctx: 8192               # context window, tokens (prompt + reply)
 temperature: 0.0          # 0 = greedy decoding
-max_tokens: 192           # reply length bound, tokens
+max_tokens: 320           # reply bound, tokens: room for two 120-char lines (a token per digit) and the command
 seed: 0                   # sampler seed
 timeout: 120.0            # s per call
 cache:

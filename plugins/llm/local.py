@@ -43,7 +43,7 @@ class LocalConfig(LLMConfig):
     model_cache_dir: str = "~/.cache/momallm-pipeline/models"
     n_threads: int = 1
     n_ctx: int = 8192
-    max_tokens: int = 192
+    max_tokens: int = 320  # two 120-character free-text lines can take one token per character, then the command
     timeout: float = 120.0  # s; CPU decoding of a long prompt is slower than an API call
 
 
