@@ -519,7 +519,9 @@ class GroundTruth:
 
     ``room_polygons`` maps room id to world (x, y) vertices; ``object_room`` and
     ``object_container`` map instance ids to a room id / container instance id;
-    ``occupancy`` is optionally the true BEV map (on ``frame``) with doors open.
+    ``occupancy`` is optionally the true BEV map (on ``frame``) in the current articulation
+    state, in the mapper's height band; ``shortest_path_length`` (metres) is measured with
+    every door open, from the start to the nearest reachable target.
     ``object_position`` optionally maps instance ids to their world (x, y, z) centres (for
     figures and diagnostics).
     """
