@@ -139,19 +139,18 @@ def test_navigate_explore_and_done():
     assert (done.status == "success") == (MUG in mapper.state.objects)
 
     sg = scene_graph(mapper)
-    if sg.frontiers:
-        f = sg.frontiers[0]
-        res = skills.execute(Action("explore", "living room", target_id=f.frontier_id, point=f.point), sg)
-        assert res.status in ("success", "failure") and res.reason is not None
-        if res.status == "success":
-            # The named frontier, or (when it cannot be reached) another one of its room.
-            same_room = [g.point for g in sg.frontiers if g.room_id == f.room_id]
-            if res.reason == "reached the frontier":
-                assert min(world.pose.distance_to(*p) for p in same_room) <= 0.4 + 0.11
-            else:  # seen into on the way, or from a step back: that frontier's unexplored space is gone
-                assert res.reason in ("explored the frontier on the way", "looked at the frontier from a step back")
-                seen_r = float(skills.cfg.frontier_seen_radius)
-                assert any(not nav.unexplored_near(mapper.state, p, seen_r) for p in same_room)
+    assert sg.frontiers, "the room's doorway and corners leave frontiers after one navigate"
+    f = sg.frontiers[0]
+    res = skills.execute(Action("explore", "living room", target_id=f.frontier_id, point=f.point), sg)
+    assert res.status == "success", res.reason
+    # The named frontier, or (when it cannot be reached) another one of its room.
+    same_room = [g.point for g in sg.frontiers if g.room_id == f.room_id]
+    if res.reason == "reached the frontier":
+        assert min(world.pose.distance_to(*p) for p in same_room) <= 0.4 + 0.11
+    else:  # seen into on the way, or from a step back: that frontier's unexplored space is gone
+        assert res.reason in ("explored the frontier on the way", "looked at the frontier from a step back")
+        seen_r = float(skills.cfg.frontier_seen_radius)
+        assert any(not nav.unexplored_near(mapper.state, p, seen_r) for p in same_room)
 
     # done fails while no instance of the target category has been seen.
     world2, mapper2, skills2, ep2, _ = setup(target="toaster")
