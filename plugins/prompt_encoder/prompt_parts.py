@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Sequence
 
 from momallm_pipeline.data import EpisodeSpec, SceneGraph, StepRecord
+from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.common.scene_text import realigned_call
 
@@ -58,6 +59,14 @@ def system_message(episode: EpisodeSpec) -> str:
         "Reasoning: <why the next command is the best one>",
         "Command: <one command>",
     ])
+
+
+def history_length(config) -> int:
+    """h, the number of past actions in the prompt, checked once for both encoders."""
+    length = int(config.history_length)
+    if length < 0:
+        raise UserError(f"prompt_encoder.history_length must be >= 0, got {length}")
+    return length
 
 
 def history_text(sg: SceneGraph, history: Sequence[StepRecord], length: int) -> str:

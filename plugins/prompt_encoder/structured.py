@@ -15,7 +15,6 @@ from typing import Sequence
 from momallm_pipeline.config import StageConfig
 from momallm_pipeline.data import EpisodeSpec, SceneGraph, StepRecord
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
-from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.common import scene_text as st
 from momallm_pipeline_plugins.prompt_encoder import prompt_parts as parts
@@ -40,9 +39,7 @@ class StructuredPromptEncoder:
     version = TEMPLATE_VERSION
 
     def __init__(self, config, context=None) -> None:
-        self.history_length = int(config.history_length)
-        if self.history_length < 0:
-            raise UserError(f"prompt_encoder.history_length must be >= 0, got {self.history_length}")
+        self.history_length = parts.history_length(config)
         self.near_radius = float(config.near_radius)
         self.bins = st.DistanceBins(tuple(float(t) for t in config.distance_thresholds),
                                     tuple(str(w) for w in config.distance_words))

@@ -15,7 +15,6 @@ from typing import Any, Sequence
 from momallm_pipeline.config import StageConfig
 from momallm_pipeline.data import EpisodeSpec, SceneGraph, StepRecord
 from momallm_pipeline.hookspecs import StageImpl, hookimpl
-from momallm_pipeline.errors import UserError
 
 from momallm_pipeline_plugins.prompt_encoder import prompt_parts as parts
 
@@ -46,9 +45,7 @@ class UnstructuredJsonPromptEncoder:
     version = TEMPLATE_VERSION
 
     def __init__(self, config, context=None) -> None:
-        self.history_length = int(config.history_length)
-        if self.history_length < 0:
-            raise UserError(f"prompt_encoder.history_length must be >= 0, got {self.history_length}")
+        self.history_length = parts.history_length(config)
         self.decimals = int(config.decimals)
 
     def scene_text(self, sg: SceneGraph) -> str:
