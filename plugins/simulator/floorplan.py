@@ -248,18 +248,15 @@ def plan_floor(spec: SceneSpec, rng: np.random.Generator, t: float = WALL_THICKN
     extra = [p for p in adj if tuple(sorted(p)) not in {tuple(sorted(e)) for e in tree}]
     doors: list[DoorPlan] = []
     used: set[frozenset] = set()
-    for a, b in tree:
+    # Tree doors first, then the spec's extra adjacencies (the rng draws keep this order).
+    for (a, b), requested in [(e, False) for e in tree] + [(e, True) for e in extra]:
         door = _door(rooms[a], rooms[b], spec.door_width, rng, t)
         if door is None:
-            raise SceneSpecError(f"rooms: no wall wide enough for a door between {spec.rooms[a].name!r} and "
-                                 f"{spec.rooms[b].name!r} in {spec.source!r}")
-        doors.append(door)
-        used.add(frozenset((a, b)))
-    for a, b in extra:
-        door = _door(rooms[a], rooms[b], spec.door_width, rng, t)
-        if door is None:
-            raise SceneSpecError(f"adjacency: rooms {spec.rooms[a].name!r} and {spec.rooms[b].name!r} could not "
-                                 f"be placed wall to wall in {spec.source!r}")
+            ra, rb = spec.rooms[a].name, spec.rooms[b].name
+            raise SceneSpecError(
+                f"adjacency: rooms {ra!r} and {rb!r} could not be placed wall to wall in {spec.source!r}"
+                if requested else
+                f"rooms: no wall wide enough for a door between {ra!r} and {rb!r} in {spec.source!r}")
         doors.append(door)
         used.add(frozenset((a, b)))
     for a in range(n):
