@@ -539,23 +539,10 @@ class GroundTruth:
 
     def room_of_point(self, x: float, y: float) -> int | None:
         """The room whose polygon contains world (x, y), or None."""
-        for rid, poly in self.room_polygons.items():
-            if _point_in_polygon(x, y, poly):
-                return rid
-        return None
+        from .diagnostics import true_room_of_points  # diagnostics imports this module
 
-
-def _point_in_polygon(x: float, y: float, poly: Sequence[tuple[float, float]]) -> bool:
-    inside = False
-    n = len(poly)
-    for k in range(n):
-        x1, y1 = poly[k]
-        x2, y2 = poly[(k + 1) % n]
-        if (y1 > y) != (y2 > y):
-            xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-            if xc > x:
-                inside = not inside
-    return inside
+        rid = int(true_room_of_points(np.array([[x, y]]), self.room_polygons)[0])
+        return None if rid < 0 else rid
 
 
 @dataclass
